@@ -1,0 +1,1 @@
+"""Robot drivers behind one protocol: the simulator, NAOqi (Nao) and ARCOS (Pioneer)."""

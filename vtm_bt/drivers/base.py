@@ -1,0 +1,147 @@
+"""The Driver protocol every embodiment's leaves talk to, and the optional ground-truth side.
+
+Motion commands (``set_head``, ``walk``, ``turn``, ``set_velocity``) start a motion and return
+at once; ``busy()`` tells whether it is still going, so a behaviour-tree leaf can return RUNNING
+across ticks and never block. Angles are radians (counter-clockwise / nose-up positive), lengths
+metres, times seconds on the driver's own clock (``now()``).
+
+Simulator-only facts (the true pose, teleporting, advancing simulated time) are not part of
+``Driver``; a driver that has them also implements ``GroundTruth`` and ``Clocked``, which reports,
+teaching and the simulated runner use when present.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from vtm_bt.embodiment.robots import RobotSpec
+from vtm_bt.errors import DriverError
+from vtm_bt.geometry import Pose
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One camera image with the angles it was taken at.
+
+    Attributes:
+        image: (H, W) uint8 grey or (H, W, 3) uint8 BGR pixels.
+        camera: the camera's name in the robot spec.
+        yaw: camera yaw relative to the robot body (head yaw + mount yaw), radians, CCW positive.
+        pitch: camera pitch relative to the body (head pitch + mount pitch), radians, up positive.
+        focal_px: focal distance in pixels (eq. 4.3).
+        time: the driver clock when the image was taken, seconds.
+    """
+
+    image: np.ndarray
+    camera: str
+    yaw: float
+    pitch: float
+    focal_px: float
+    time: float
+
+
+@runtime_checkable
+class Driver(Protocol):
+    """What the leaves may ask of a robot, simulated or real."""
+
+    robot: RobotSpec
+
+    def capture(self) -> list[Frame]:
+        """One frame from every camera at the current head angles. Raises DriverError if a
+        camera returns nothing."""
+        ...
+
+    def set_head(self, yaw: float, pitch: float) -> None:
+        """Start moving the head to (yaw, pitch), clamped to the robot's limits."""
+        ...
+
+    def head(self) -> tuple[float, float]:
+        """The current head (yaw, pitch) in radians."""
+        ...
+
+    def walk(self, distance: float) -> None:
+        """Start walking ``distance`` metres straight ahead (negative: backwards)."""
+        ...
+
+    def turn(self, angle: float) -> None:
+        """Start turning in place by ``angle`` radians, counter-clockwise positive."""
+        ...
+
+    def set_velocity(self, forward: float, angular: float) -> None:
+        """Drive continuously at ``forward`` m/s and ``angular`` rad/s until told otherwise."""
+        ...
+
+    def busy(self) -> bool:
+        """True while a head move (with its settling pause), a walk or a turn is under way."""
+        ...
+
+    def ranges(self) -> dict[str, float]:
+        """The latest reading of every range sensor, metres, keyed by sensor name; a sensor
+        that sees nothing reads its max_range."""
+        ...
+
+    def bumped(self) -> bool:
+        """True when the body touched something since the last call (bumpers, stall flags)."""
+        ...
+
+    def odometry(self) -> Pose:
+        """The robot's own estimate of its pose (dead reckoning) since it was started."""
+        ...
+
+    def now(self) -> float:
+        """The driver's clock in seconds."""
+        ...
+
+    def stop(self) -> None:
+        """Stop all motion now."""
+        ...
+
+    def close(self) -> None:
+        """Stop and release the robot (cameras, connections)."""
+        ...
+
+
+@runtime_checkable
+class GroundTruth(Protocol):
+    """Simulator-only side interface: what reports and teaching may read or do."""
+
+    def true_pose(self) -> Pose:
+        """The robot's real pose in the world frame."""
+        ...
+
+    def teleport(self, pose: Pose, reset_odometry: bool = False) -> None:
+        """Put the robot at ``pose`` (teaching, kidnapping); motion stops."""
+        ...
+
+
+@runtime_checkable
+class Clocked(Protocol):
+    """A driver whose time only moves when told to (the simulator)."""
+
+    def advance(self, dt: float) -> None:
+        """Advance the world by ``dt`` seconds of simulated time."""
+        ...
+
+
+def wait_until_idle(driver: Driver, timeout: float = 120.0, period: float = 0.05) -> None:
+    """Block until ``driver.busy()`` is false: used outside the tree (teaching, scripts).
+
+    A Clocked driver is advanced by ``period`` per poll; a real one is polled every ``period``
+    seconds of wall time. ``timeout`` is in the driver's own seconds.
+
+    Raises:
+        DriverError: when the motion has not ended within ``timeout``.
+    """
+    start = driver.now()
+    while driver.busy():
+        if driver.now() - start > timeout:
+            driver.stop()
+            raise DriverError(f"motion did not finish within {timeout:.0f} s")
+        if isinstance(driver, Clocked):
+            driver.advance(period)
+        else:
+            time.sleep(period)

@@ -1,0 +1,1 @@
+"""Embodiments: the Nao humanoid and the Pioneer wheeled base (DESIGN.md, "Embodiments")."""

@@ -1,0 +1,48 @@
+"""Small planar geometry helpers shared by the world, the drivers and the controller.
+
+Poses are (x, y, heading) in metres and radians, heading 0 along +x, counter-clockwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle in radians to [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A planar pose: x, y in metres, theta in radians (0 = +x, counter-clockwise)."""
+
+    x: float
+    y: float
+    theta: float
+
+    def compose(self, dx: float, dy: float, dtheta: float = 0.0) -> Pose:
+        """The pose reached by moving (dx, dy) in this pose's own frame, then turning dtheta."""
+        c, s = math.cos(self.theta), math.sin(self.theta)
+        return Pose(self.x + c * dx - s * dy, self.y + s * dx + c * dy,
+                    wrap_angle(self.theta + dtheta))
+
+    def distance_to(self, other: Pose) -> float:
+        """Euclidean distance in metres between the two positions."""
+        return math.hypot(other.x - self.x, other.y - self.y)
+
+    def as_array(self) -> np.ndarray:
+        """[x, y, theta] as a float array."""
+        return np.array([self.x, self.y, self.theta], dtype=float)
+
+    def to_file(self) -> list[float]:
+        """[x, y, heading in degrees], the form used in files and reports."""
+        return [round(self.x, 4), round(self.y, 4), round(math.degrees(self.theta), 3)]
+
+    @classmethod
+    def from_degrees(cls, x: float, y: float, heading_deg: float) -> Pose:
+        """A pose from a file's [x, y, degrees]."""
+        return cls(float(x), float(y), wrap_angle(math.radians(float(heading_deg))))

@@ -1,0 +1,1 @@
+"""Taught paths: object models, training locations (vector fields), teaching, the map file."""

@@ -1,0 +1,70 @@
+"""The taught map as plain dataclasses: object models and training locations.
+
+An object model is one training image (section 4.3.2): its keypoints (pixels) and descriptors.
+A training location is a pose with the detections the robot stored there (section 5.3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vtm_bt.geometry import Pose
+from vtm_bt.vision.detection import Detection
+
+
+@dataclass(frozen=True)
+class ObjectModel:
+    """One training image turned into a model.
+
+    Attributes:
+        id: index of the model in the bank (0..M-1).
+        keypoints: (N, 2) float32 pixel coordinates of the keypoints.
+        descriptors: (N, D) float32 (SIFT, KAZE, SURF) or uint8 (ORB) descriptors.
+        image_size: (width, height) of the training image, pixels.
+        pose: where the image was taken (odometry or true pose while teaching), for reports.
+        camera_yaw: camera yaw relative to the body when it was taken, radians.
+    """
+
+    id: int
+    keypoints: np.ndarray
+    descriptors: np.ndarray
+    image_size: tuple[int, int]
+    pose: Pose
+    camera_yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class Location:
+    """A training location: pose (metres, radians), target flag, the detections stored there."""
+
+    index: int
+    pose: Pose
+    is_target: bool
+    detections: dict[int, Detection] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class FeatureConfig:
+    """Which feature backend built the models, and its parameters."""
+
+    name: str
+    params: dict[str, float | int | bool | str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class TaughtMap:
+    """Everything a run needs from teaching."""
+
+    world: str
+    path: str
+    embodiment: str
+    features: FeatureConfig
+    models: tuple[ObjectModel, ...]
+    locations: tuple[Location, ...]
+    min_matches: int = 7
+
+    @property
+    def targets(self) -> tuple[Location, ...]:
+        return tuple(loc for loc in self.locations if loc.is_target)
