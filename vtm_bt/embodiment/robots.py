@@ -113,8 +113,13 @@ PIONEER = RobotSpec(
         CameraMount("right", x=0.15, y=-0.06, z=1.0, yaw=math.radians(-25.0), width=640,
                     height=480, diag_fov=math.radians(70.0), on_head=False),
     ),
-    ranges=(RangeSensor("rangefinder", x=0.2, y=0.0, yaw=0.0, fov=math.radians(57.0), rays=31,
-                        min_range=0.3, max_range=5.0),),
+    # The Kinect-like range finder's 57-degree fan, read as its left and right halves.
+    ranges=(
+        RangeSensor("rangefinder_left", x=0.2, y=0.0, yaw=math.radians(14.25),
+                    fov=math.radians(28.5), rays=15, min_range=0.3, max_range=5.0),
+        RangeSensor("rangefinder_right", x=0.2, y=0.0, yaw=math.radians(-14.25),
+                    fov=math.radians(28.5), rays=15, min_range=0.3, max_range=5.0),
+    ),
     head_yaw_limits=(0.0, 0.0),
     head_pitch_limits=(0.0, 0.0),
     head_speed=0.0,

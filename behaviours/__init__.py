@@ -1,0 +1,28 @@
+"""py_trees leaves of vtm-bt, one module per family.
+
+Every leaf is thin: it reads the blackboard, calls the numerical core (vtm_bt.vision,
+vtm_bt.localisation) or the driver, writes the blackboard and returns a status. Per-run resources
+arrive through ``setup(**kwargs)`` as py_trees passes them from ``BehaviourTree.setup``:
+
+- ``driver``: a vtm_bt.drivers.base.Driver
+- ``navigation``: a vtm_bt.navigation.Navigation (the taught map, its detector and search space)
+
+Embodiments differ only in the parameters they bind (vtm_bt.embodiment.profiles).
+"""
+
+from behaviours.localisation import AtTarget, EstimateLocation
+from behaviours.motion import CorrectOrientation, Explore, StepForward, Stop
+from behaviours.perception import Detect, LookAround
+from behaviours.safety import ObstacleAvoid
+
+__all__ = [
+    "AtTarget",
+    "CorrectOrientation",
+    "Detect",
+    "EstimateLocation",
+    "Explore",
+    "LookAround",
+    "ObstacleAvoid",
+    "StepForward",
+    "Stop",
+]

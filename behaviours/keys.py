@@ -1,0 +1,12 @@
+"""Blackboard keys shared by the leaves (DESIGN.md: /perception, /localisation, /motion, /safety,
+/nav). One place so that a typo is an import error, not a silent new key."""
+
+FRAMES = "/perception/frames"  # list[Frame] of the last look-around
+DETECTIONS = "/perception/detections"  # list[Detection] currently remembered
+ESTIMATE = "/localisation/estimate"  # Estimate of the last EstimateLocation
+OBJECTS = "/localisation/objects"  # set[int] of model ids to match next (pruned), or None = all
+CORRECTION = "/motion/correction"  # radians of the last heading correction (CCW), or None
+STEPS = "/nav/steps"  # int: visual steps walked
+ARRIVED = "/nav/arrived"  # bool: the tree believes it reached the target
+NEAREST = "/safety/nearest"  # float: nearest range reading, metres
+AVOIDING = "/safety/avoiding"  # bool: ObstacleAvoid is evading

@@ -1,0 +1,100 @@
+"""Localisation leaves: EstimateLocation (eq. 4.6-4.7 with pruning) and AtTarget."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Access, Status
+
+from behaviours import keys
+from behaviours.base import Leaf, resource
+from vtm_bt.localisation.estimate import Estimate, estimate_location
+from vtm_bt.navigation import Navigation
+
+
+class EstimateLocation(Leaf):
+    """Nearest stored location to the current detections (eq. 4.7); fails without information.
+
+    With ``prune`` the candidates follow section 5.3.2 (all, then the L/4 nearest the last
+    estimate, L/2 plus every target once a target is among them) and the next Detect matches
+    only the objects of the next candidates. After a failure the search space is reset.
+
+    Args:
+        prune: use the search-space pruning of section 5.3.2.
+        properties: detection properties compared (default: the covariance entries).
+        scale: "log" (log-covariances, correlation; the default) or "raw" (the thesis' px^2).
+        min_shared: objects a location must share with the detections to be considered.
+        min_shared_fraction: a candidate must share at least this fraction of the objects that
+            the best-sharing candidate shares.
+    """
+
+    KEYS = {keys.DETECTIONS: Access.READ, keys.ESTIMATE: Access.WRITE,
+            keys.OBJECTS: Access.WRITE}
+
+    def __init__(self, name: str = "EstimateLocation", prune: bool = True,
+                 properties: list[str] | None = None, scale: str = "log", min_shared: int = 2,
+                 min_shared_fraction: float = 0.5) -> None:
+        super().__init__(name)
+        self.prune = prune
+        self.properties = tuple(properties or ("cov_x", "cov_y", "cov_xy"))
+        self.scale = scale
+        self.min_shared = min_shared
+        self.min_shared_fraction = min_shared_fraction
+
+    def setup(self, **kwargs: Any) -> None:
+        self.nav: Navigation = resource(kwargs, "navigation", self)
+        self._last: Estimate | None = None
+
+    def update(self) -> Status:
+        search = self.nav.search
+        candidates = search.candidates(self._last) if self.prune else None
+        estimate = estimate_location(
+            self.read(keys.DETECTIONS, []), self.nav.taught.locations, candidates,
+            properties=self.properties, scale=self.scale, min_shared=self.min_shared,
+            min_shared_fraction=self.min_shared_fraction)
+        self.bb.set(keys.ESTIMATE, estimate)
+        if estimate.location is None:
+            self._last = None
+            self.bb.set(keys.OBJECTS, None)
+            self.feedback_message = estimate.reason
+            return Status.FAILURE
+        self._last = estimate
+        nxt = search.objects(search.candidates(estimate)) if self.prune else None
+        self.bb.set(keys.OBJECTS, nxt)
+        target = ", target" if estimate.is_target else ""
+        self.feedback_message = (f"location {estimate.location} (d={estimate.distance:.3f}, "
+                                 f"{estimate.shared} shared{target})")
+        return Status.SUCCESS
+
+
+class AtTarget(Leaf):
+    """Succeeds once ``confirm`` consecutive fresh estimates are target locations.
+
+    One lucky estimate must not stop the robot (the prototype stopped short and at false
+    targets), so arrival needs agreement over consecutive estimates, each sharing at least
+    ``min_shared`` objects with its target location. Fails otherwise (the tree goes on).
+
+    Args:
+        confirm: consecutive target estimates needed.
+        min_shared: objects each confirming estimate must share with its location.
+    """
+
+    KEYS = {keys.ESTIMATE: Access.READ}
+
+    def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3) -> None:
+        super().__init__(name)
+        self.confirm = confirm
+        self.min_shared = min_shared
+
+    def setup(self, **kwargs: Any) -> None:
+        self._seen: Estimate | None = None
+        self._streak = 0
+
+    def update(self) -> Status:
+        estimate = self.read(keys.ESTIMATE)
+        if estimate is not None and estimate is not self._seen:
+            self._seen = estimate
+            good = estimate.is_target and estimate.shared >= self.min_shared
+            self._streak = self._streak + 1 if good else 0
+        self.feedback_message = f"{self._streak}/{self.confirm} target estimates"
+        return Status.SUCCESS if self._streak >= self.confirm else Status.FAILURE

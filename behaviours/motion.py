@@ -1,0 +1,118 @@
+"""Motion leaves: CorrectOrientation (eq. 4.9), StepForward, Explore and Stop."""
+
+from __future__ import annotations
+
+import math
+
+from py_trees.common import Access, Status
+
+from behaviours import keys
+from behaviours.base import DriverAction, Leaf, resource
+from vtm_bt.drivers.base import Driver
+from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
+from vtm_bt.navigation import Navigation
+
+
+class CorrectOrientation(DriverAction):
+    """Turn toward the heading stored at the estimated location (eq. 4.9).
+
+    The correction is the circular mean of (body_x now - body_x stored) over the objects the
+    estimate shares, turned counter-clockwise. ``step`` = 0 turns the full correction (Nao),
+    clipped to ``max_turn``; ``step`` > 0 turns that fixed amount toward it unless it lies within
+    the ``dead_band`` (Pioneer). All angles in degrees. Succeeds without turning when nothing
+    is shared.
+    """
+
+    KEYS = {keys.ESTIMATE: Access.READ, keys.DETECTIONS: Access.READ,
+            keys.CORRECTION: Access.WRITE}
+
+    def __init__(self, name: str = "CorrectOrientation", step: float = 0.0,
+                 dead_band: float = 0.0, max_turn: float = 90.0) -> None:
+        super().__init__(name)
+        self.step = math.radians(step)
+        self.dead_band = math.radians(dead_band)
+        self.max_turn = math.radians(max_turn)
+
+    def setup(self, **kwargs: object) -> None:
+        super().setup(**kwargs)
+        self.nav: Navigation = resource(kwargs, "navigation", self)
+
+    def start(self) -> bool:
+        estimate = self.read(keys.ESTIMATE)
+        correction = None
+        if estimate is not None and estimate.location is not None:
+            location = self.nav.taught.locations[estimate.location]
+            correction = heading_correction(self.read(keys.DETECTIONS, []), location)
+        self.bb.set(keys.CORRECTION, correction)
+        if correction is None:
+            self.feedback_message = "nothing shared: no correction"
+            return False
+        if self.step > 0:
+            turn = fixed_step_turn(correction, self.step, self.dead_band)
+        else:
+            turn = max(-self.max_turn, min(self.max_turn, correction))
+        self.feedback_message = f"correction {math.degrees(correction):+.1f} deg, turn " \
+                                f"{math.degrees(turn):+.1f} deg"
+        if turn == 0.0:
+            return False
+        self.driver.turn(turn)
+        return True
+
+
+class StepForward(DriverAction):
+    """Walk ``step`` metres straight ahead (Nao 0.25, Pioneer 0.05); counts the steps."""
+
+    KEYS = {keys.STEPS: Access.WRITE}
+
+    def __init__(self, name: str = "StepForward", step: float = 0.25) -> None:
+        super().__init__(name)
+        self.step = step
+
+    def setup(self, **kwargs: object) -> None:
+        super().setup(**kwargs)
+        self.steps = 0
+        self.bb.set(keys.STEPS, 0)
+
+    def start(self) -> bool:
+        self.driver.walk(self.step)
+        return True
+
+    def finished(self) -> Status:
+        self.steps += 1
+        self.bb.set(keys.STEPS, self.steps)
+        return Status.SUCCESS
+
+
+class Explore(DriverAction):
+    """Nothing detected: turn in place by ``turn`` degrees to look elsewhere (section 5.2).
+
+    Also widens the next detection to every object model.
+    """
+
+    KEYS = {keys.OBJECTS: Access.WRITE}
+
+    def __init__(self, name: str = "Explore", turn: float = 45.0) -> None:
+        super().__init__(name)
+        self.turn = math.radians(turn)
+
+    def start(self) -> bool:
+        self.bb.set(keys.OBJECTS, None)
+        self.driver.turn(self.turn)
+        return True
+
+
+class Stop(Leaf):
+    """Stop all motion and record that the tree believes it has arrived."""
+
+    KEYS = {keys.ARRIVED: Access.WRITE}
+
+    def __init__(self, name: str = "Stop") -> None:
+        super().__init__(name)
+
+    def setup(self, **kwargs: object) -> None:
+        self.driver: Driver = resource(dict(kwargs), "driver", self)
+
+    def update(self) -> Status:
+        self.driver.stop()
+        self.bb.set(keys.ARRIVED, True)
+        return Status.SUCCESS

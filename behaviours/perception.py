@@ -1,0 +1,128 @@
+"""Perception leaves: LookAround (head scan or fixed cameras) and Detect (object models)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from py_trees.common import Access, Status
+
+from behaviours import keys
+from behaviours.base import Leaf, resource
+from vtm_bt.drivers.base import Driver, Frame
+from vtm_bt.localisation.memory import DetectionMemory
+from vtm_bt.navigation import Navigation
+from vtm_bt.vision.detector import Detector
+from vtm_bt.vision.properties import best_views
+
+
+def scan_views(yaws_deg: Sequence[float],
+               pitches_deg: Sequence[float]) -> list[tuple[float, float]]:
+    """Head (yaw, pitch) views in radians: every pitch at every yaw, sweeping yaw in order and
+    alternating the pitch order so the head never jumps back (section 4.3.4: 10 views)."""
+    views = []
+    for i, yaw in enumerate(yaws_deg):
+        pitches = pitches_deg if i % 2 == 0 else list(reversed(pitches_deg))
+        views.extend((math.radians(yaw), math.radians(p)) for p in pitches)
+    return views
+
+
+class LookAround(Leaf):
+    """Capture frames from every camera at each head view; RUNNING while the head moves.
+
+    With one view at (0, 0) (the Pioneer's fixed cameras) it captures at once and succeeds in
+    the same tick. The head returns to ``home`` after the last view (if it has one).
+
+    Args:
+        yaws: head yaw of each column of views, degrees (CCW positive).
+        pitches: head pitches tried at each yaw, degrees (up positive).
+    """
+
+    KEYS = {keys.FRAMES: Access.WRITE}
+
+    def __init__(self, name: str = "LookAround", yaws: list[float] | None = None,
+                 pitches: list[float] | None = None) -> None:
+        super().__init__(name)
+        self.views = scan_views(yaws if yaws is not None else [0.0],
+                                pitches if pitches is not None else [0.0])
+
+    def setup(self, **kwargs: Any) -> None:
+        self.driver: Driver = resource(kwargs, "driver", self)
+
+    def initialise(self) -> None:
+        self._next = 0
+        self._requested = -1  # index of the view the head was last sent to
+        self._frames: list[Frame] = []
+
+    def update(self) -> Status:
+        if self.driver.busy():
+            return Status.RUNNING
+        while self._next < len(self.views):
+            yaw, pitch = self.views[self._next]
+            if self._requested != self._next and self._head_differs(yaw, pitch):
+                self.driver.set_head(yaw, pitch)  # clamped by the driver to its limits
+                self._requested = self._next
+                return Status.RUNNING
+            self._frames.extend(self.driver.capture())
+            self._next += 1
+        self.bb.set(keys.FRAMES, self._frames)
+        self.feedback_message = f"{len(self._frames)} frames"
+        return Status.SUCCESS
+
+    def _head_differs(self, yaw: float, pitch: float) -> bool:
+        now_yaw, now_pitch = self.driver.head()
+        return abs(now_yaw - yaw) > 1e-3 or abs(now_pitch - pitch) > 1e-3
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and self.status == Status.RUNNING:
+            self.driver.stop()
+
+
+class Detect(Leaf):
+    """Match the look-around's frames against the object models, one frame per tick.
+
+    Writes the remembered detections (best view per model; detections not seen for
+    ``forget_after`` seconds drop out). Fails when nothing is remembered: the tree then needs
+    more information (Explore).
+
+    Args:
+        min_matches: verified matches a model needs to count as detected (thesis: 7, also 4).
+        verify: check matches with a RANSAC homography (False: the thesis' unverified variant).
+        forget_after: a detection not seen again within this many seconds (driver clock) before
+            the current look-around began is forgotten; 0 keeps only the current look-around.
+    """
+
+    KEYS = {keys.FRAMES: Access.READ, keys.OBJECTS: Access.READ,
+            keys.DETECTIONS: Access.WRITE}
+
+    def __init__(self, name: str = "Detect", min_matches: int = 7, verify: bool = True,
+                 forget_after: float = 20.0) -> None:
+        super().__init__(name)
+        self.min_matches = min_matches
+        self.verify = verify
+        self.memory = DetectionMemory(forget_after=forget_after)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.driver: Driver = resource(kwargs, "driver", self)
+        nav: Navigation = resource(kwargs, "navigation", self)
+        self.detector = Detector(nav.backend, nav.bank, min_matches=self.min_matches,
+                                 verify=self.verify)
+        self.memory.clear()
+
+    def initialise(self) -> None:
+        self._frames: list[Frame] = list(self.read(keys.FRAMES, []))
+        self._look_started = min((f.time for f in self._frames), default=self.driver.now())
+        self._subset = self.read(keys.OBJECTS)
+        self._found = []
+
+    def update(self) -> Status:
+        if self._frames:
+            self._found.extend(self.detector.detect_frame(self._frames.pop(0), self._subset))
+            if self._frames:
+                return Status.RUNNING
+        self.memory.update(best_views(self._found), self.driver.now())
+        remembered = self.memory.current(self._look_started)
+        self.bb.set(keys.DETECTIONS, remembered)
+        self.feedback_message = f"{len(self._found)} in view, {len(remembered)} remembered"
+        return Status.SUCCESS if remembered else Status.FAILURE

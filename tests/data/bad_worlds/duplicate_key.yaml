@@ -1,0 +1,6 @@
+world:
+  name: bad
+  size: [6.0, 4.0]
+  wall_height: 2.5
+start: [0.5, 0.5, 90]
+start: [1, 1, 0]

@@ -1,0 +1,15 @@
+world:
+  name: bad
+  size: [6.0, 4.0]
+  wall_height: 2.5
+start: [0.5, 0.5, 90]
+landmarks:
+  - name: p
+    segment: [[1.0, 3.99], [2.0, 3.99]]
+    bottom: 0.4
+    top: 1.2
+    texture: {kind: procedural, seed: 1}
+  - name: p
+    box: {center: [3, 2], size: [1, 1]}
+    height: 1.0
+    texture: {kind: procedural, seed: 2}

@@ -1,0 +1,5 @@
+embodiment: nao
+root:
+  selecter:
+    children:
+      - Stop: {}

@@ -1,0 +1,6 @@
+embodiment: nao
+root:
+  sequence:
+    children:
+      - inverter:
+          name: Not arrived

@@ -1,0 +1,5 @@
+embodiment: nao
+root:
+  sequence:
+    children:
+      - ObstacleAvoid: {rang: 0.4}

@@ -1,0 +1,6 @@
+embodiment: nao
+root:
+  parallel:
+    policy: success_on_al
+    children:
+      - Stop: {}

@@ -1,0 +1,4 @@
+embodiment: nao
+root:
+  sequence:
+    children: [Stop: {}

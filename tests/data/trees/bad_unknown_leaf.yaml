@@ -1,0 +1,5 @@
+embodiment: nao
+root:
+  sequence:
+    children:
+      - Detekt: {min_matches: 7}

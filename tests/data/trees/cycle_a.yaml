@@ -1,0 +1,5 @@
+embodiment: nao
+root:
+  sequence:
+    children:
+      - subtree: {file: cycle_b.yaml}

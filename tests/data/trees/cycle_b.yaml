@@ -1,0 +1,5 @@
+root:
+  selector:
+    children:
+      - Stop: {}
+      - subtree: {file: cycle_a.yaml}

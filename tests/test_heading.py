@@ -1,0 +1,75 @@
+"""Heading correction (eq. 4.9): sign, circular mean across +-pi, Pioneer fixed step."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
+from vtm_bt.mapping.model import Location
+from vtm_bt.vision.detection import Detection
+
+
+def det(model: int, body_x: float) -> Detection:
+    return Detection(model=model, matches=10, centroid=(0.0, 0.0), body_x=body_x, body_y=0.0,
+                     cov_x=1.0, cov_y=1.0, cov_xy=0.0, box=(0.0, 0.0, 1.0, 1.0))
+
+
+def stored(**angles: float) -> Location:
+    return Location(index=0, pose=Pose(0.0, 0.0, 0.0), is_target=False,
+                    detections={int(k[1:]): det(int(k[1:]), a) for k, a in angles.items()})
+
+
+def test_landmark_further_left_means_turn_left() -> None:
+    # Taught facing a landmark dead ahead; now it appears 0.2 rad to the left: the robot
+    # points 0.2 rad right of the taught heading and must turn 0.2 rad counter-clockwise.
+    assert heading_correction([det(1, 0.2)], stored(m1=0.0)) == pytest.approx(0.2)
+    assert heading_correction([det(1, -0.3)], stored(m1=0.1)) == pytest.approx(-0.4)
+
+
+def test_correction_restores_taught_heading_geometrically() -> None:
+    landmarks = {1: (3.0, 1.0), 2: (2.0, -2.0), 3: (-1.0, 4.0)}
+    robot = (0.5, 0.5)
+
+    def seen(heading: float) -> list[Detection]:
+        return [det(m, wrap_angle(math.atan2(y - robot[1], x - robot[0]) - heading))
+                for m, (x, y) in landmarks.items()]
+
+    taught, now = 0.4, -0.5
+    where = Location(0, Pose(*robot, taught), False, {d.model: d for d in seen(taught)})
+    turn = heading_correction(seen(now), where)
+    assert wrap_angle(now + turn) == pytest.approx(taught)
+
+
+def test_mean_over_shared_objects_only() -> None:
+    here = stored(m1=0.0, m2=0.0, m3=0.5)
+    # Model 9 is not stored; model 3 is stored but not seen: (0.1 + 0.3) / 2.
+    correction = heading_correction([det(1, 0.1), det(2, 0.3), det(9, 2.0)], here)
+    assert correction == pytest.approx(0.2)
+    assert heading_correction([det(9, 0.1)], here) is None
+    assert heading_correction([], here) is None
+
+
+def test_circular_mean_across_the_wrap() -> None:
+    # Differences of +170 and -170 degrees average to 180, not to 0.
+    here = stored(m1=0.0, m2=0.0)
+    turn = heading_correction([det(1, math.radians(170)), det(2, math.radians(-170))], here)
+    assert abs(turn) == pytest.approx(math.pi)
+    # A stored -175 deg and a current +175 deg differ by -10 deg, not +350.
+    turn = heading_correction([det(1, math.radians(175))], stored(m1=math.radians(-175)))
+    assert turn == pytest.approx(math.radians(-10))
+
+
+def test_fixed_step_turn() -> None:
+    step, band = math.radians(5), math.radians(5)
+    assert fixed_step_turn(math.radians(30), step, band) == step
+    assert fixed_step_turn(math.radians(-6), step, band) == -step
+    assert fixed_step_turn(math.radians(4.9), step, band) == 0.0
+    assert fixed_step_turn(band, step, band) == 0.0
+    assert fixed_step_turn(math.radians(350), step, band) == -step   # 350 deg is -10 deg
+    with pytest.raises(ValueError):
+        fixed_step_turn(0.1, 0.0, band)
+    with pytest.raises(ValueError):
+        fixed_step_turn(0.1, step, -0.1)

@@ -1,0 +1,250 @@
+"""The map file: round trip, atomic write, clear errors for bad files, load time."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import time
+import zipfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from vtm_bt.errors import InputError
+from vtm_bt.geometry import Pose
+from vtm_bt.mapping import mapfile
+from vtm_bt.mapping.mapfile import MAP_FORMAT, MAP_VERSION, load_map, map_summary, save_map
+from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap
+from vtm_bt.vision.detection import Detection
+
+
+def make_map(models: int = 4, keypoints: int = 30, width: int = 128, dtype: type = np.float32,
+             locations: int = 3, seed: int = 0, world: str = "worlds/lounge.yaml") -> TaughtMap:
+    rng = np.random.default_rng(seed)
+    bank = []
+    for i in range(models):
+        n = 0 if i == 1 else keypoints + i % 7      # one model without keypoints
+        desc = (rng.random((n, width), dtype=np.float32) if dtype == np.float32
+                else rng.integers(0, 256, (n, width), dtype=np.uint8))
+        bank.append(ObjectModel(id=i, keypoints=rng.random((n, 2), dtype=np.float32) * 640,
+                                descriptors=desc, image_size=(640, 480),
+                                pose=Pose(0.25 * i, 1.0, 0.1 * i - 0.2),
+                                camera_yaw=-0.5 + 0.25 * i))
+    locs = []
+    for j in range(locations):
+        dets = {m: Detection(model=m, matches=7 + m, centroid=(100.5 + m, 200.25),
+                             body_x=0.3 * m - 0.4, body_y=-0.05 * j, cov_x=130.0 + 1000 * m,
+                             cov_y=44000.0 / (m + 1), cov_xy=-12.5 * m,
+                             box=(1.0, 2.0, 300.0, 400.0),
+                             views=1 + j, time=12.5 * j, camera="top" if m % 2 else "bottom")
+                for m in range(models) if (m + j) % 3 != 0}
+        locs.append(Location(index=j, pose=Pose(1.0 + 0.25 * j, 2.0, math.radians(170 - 90 * j)),
+                             is_target=j == locations - 1, detections=dets))
+    return TaughtMap(world=world, path="kitchen", embodiment="nao",
+                     features=FeatureConfig("sift", {"nfeatures": 500, "ratio": 0.75,
+                                                     "upright": False, "index": "kdtree"}),
+                     models=tuple(bank), locations=tuple(locs), min_matches=7)
+
+
+def assert_same(a: TaughtMap, b: TaughtMap) -> None:
+    assert (a.world, a.path, a.embodiment, a.features, a.min_matches) == (
+        b.world, b.path, b.embodiment, b.features, b.min_matches)
+    assert len(a.models) == len(b.models)
+    for ma, mb in zip(a.models, b.models, strict=True):
+        assert (ma.id, ma.image_size) == (mb.id, mb.image_size)
+        assert ma.camera_yaw == pytest.approx(mb.camera_yaw, abs=1e-12)
+        assert ma.pose.as_array() == pytest.approx(mb.pose.as_array(), abs=1e-12)
+        assert ma.keypoints.dtype == mb.keypoints.dtype == np.float32
+        assert ma.descriptors.dtype == mb.descriptors.dtype
+        np.testing.assert_array_equal(ma.keypoints, mb.keypoints)
+        np.testing.assert_array_equal(ma.descriptors, mb.descriptors)
+    assert len(a.locations) == len(b.locations)
+    for la, lb in zip(a.locations, b.locations, strict=True):
+        assert (la.index, la.is_target) == (lb.index, lb.is_target)
+        assert la.pose.as_array() == pytest.approx(lb.pose.as_array(), abs=1e-12)
+        assert list(la.detections) == list(lb.detections)
+        for da, db in zip(la.detections.values(), lb.detections.values(), strict=True):
+            assert (da.body_x, da.body_y) == pytest.approx((db.body_x, db.body_y), abs=1e-12)
+            same_angles = {"body_x": db.body_x, "body_y": db.body_y}
+            assert da.__class__(**{**da.__dict__, **same_angles}) == db
+
+
+@pytest.mark.parametrize("dtype,width", [(np.float32, 128), (np.uint8, 32)])
+def test_round_trip(tmp_path: Path, dtype: type, width: int) -> None:
+    taught = make_map(dtype=dtype, width=width)
+    save_map(taught, tmp_path / "m.vtm")
+    loaded = load_map(tmp_path / "m.vtm")
+    assert_same(taught, loaded)
+    assert loaded.models[1].keypoints.shape == (0, 2)
+    assert loaded.models[1].descriptors.shape == (0, width)
+    assert all(d.keypoints is None for loc in loaded.locations for d in loc.detections.values())
+    assert os.listdir(tmp_path) == ["m.vtm"]
+
+
+def test_round_trip_of_an_empty_map(tmp_path: Path) -> None:
+    taught = make_map(models=0, locations=0)
+    save_map(taught, tmp_path / "e.vtm")
+    loaded = load_map(str(tmp_path / "e.vtm"))
+    assert (loaded.models, loaded.locations) == ((), ())
+
+
+def test_summary() -> None:
+    s = map_summary(make_map())
+    # Location j stores the models m in 0..3 with (m + j) % 3 != 0: 2, 3 and 3 detections.
+    assert s == {"world": "worlds/lounge.yaml", "path": "kitchen", "embodiment": "nao",
+                 "features": {"name": "sift", "params": {"nfeatures": 500, "ratio": 0.75,
+                                                         "upright": False, "index": "kdtree"}},
+                 "min_matches": 7, "models": 4, "keypoints": 30 + 32 + 33, "locations": 3,
+                 "targets": 1,
+                 "detections_per_location": {"min": 2, "mean": pytest.approx(8 / 3), "max": 3}}
+    assert json.dumps(s)
+
+
+def test_interrupted_rename_leaves_the_old_map(tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    target = tmp_path / "m.vtm"
+    old = make_map(world="old")
+    save_map(old, target)
+
+    def crash(src: str, dst: str) -> None:
+        raise OSError("power cut")
+
+    monkeypatch.setattr(mapfile.os, "replace", crash)
+    with pytest.raises(OSError, match="power cut"):
+        save_map(make_map(world="new", seed=1), target)
+    monkeypatch.undo()
+    assert os.listdir(tmp_path) == ["m.vtm"]
+    assert_same(old, load_map(target))
+
+
+def test_save_refuses_inconsistent_models(tmp_path: Path) -> None:
+    taught = make_map()
+    mixed = taught.models[:1] + (make_map(dtype=np.uint8, width=32).models[2],)
+    bad = TaughtMap("w", "p", "nao", taught.features, mixed, ())
+    with pytest.raises(ValueError, match="one dtype and width"):
+        save_map(bad, tmp_path / "m.vtm")
+    assert os.listdir(tmp_path) == []
+
+
+def expect_error(path: Path, *fragments: str) -> InputError:
+    with pytest.raises(InputError) as info:
+        load_map(path)
+    message = str(info.value)
+    assert message.startswith(str(path))
+    for fragment in fragments:
+        assert fragment in message
+    return info.value
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    expect_error(tmp_path / "nope.vtm", "no such file")
+    expect_error(tmp_path, "readable")                   # a folder
+
+
+@pytest.mark.parametrize("keep", [0.5, 0.99])
+def test_truncated_file(tmp_path: Path, keep: float) -> None:
+    save_map(make_map(), tmp_path / "m.vtm")
+    data = (tmp_path / "m.vtm").read_bytes()
+    (tmp_path / "cut.vtm").write_bytes(data[:int(len(data) * keep)])
+    expect_error(tmp_path / "cut.vtm", "truncated or damaged")
+
+
+def test_foreign_files(tmp_path: Path) -> None:
+    ok, png = cv2.imencode(".png", np.zeros((8, 8), np.uint8))
+    (tmp_path / "a.png").write_bytes(png.tobytes())
+    expect_error(tmp_path / "a.png", "something else")
+    (tmp_path / "r.bin").write_bytes(np.random.default_rng(3).bytes(5000))
+    expect_error(tmp_path / "r.bin", "something else")
+    (tmp_path / "empty").write_bytes(b"")
+    expect_error(tmp_path / "empty", "something else")
+    with zipfile.ZipFile(tmp_path / "z.zip", "w") as z:
+        z.writestr("hello.txt", "hi")
+    expect_error(tmp_path / "z.zip", ":header:", "not a vtm-bt map")
+    np.savez(tmp_path / "n.npz", a=np.arange(3))
+    expect_error(tmp_path / "n.npz", ":header:", "not a vtm-bt map")
+
+
+def rewrite(path: Path, edit_header=None, **arrays: np.ndarray) -> None:
+    """Re-save a map file with its header edited and/or some arrays replaced."""
+    with np.load(path, allow_pickle=False) as npz:
+        content = {k: npz[k] for k in npz.files}
+    header = json.loads(content["header"].tobytes())
+    if edit_header:
+        edit_header(header)
+    content["header"] = np.frombuffer(json.dumps(header).encode(), np.uint8)
+    content.update(arrays)
+    buffer = io.BytesIO()
+    np.savez(buffer, **content)
+    path.write_bytes(buffer.getvalue())
+
+
+@pytest.fixture
+def saved(tmp_path: Path) -> Path:
+    save_map(make_map(), tmp_path / "m.vtm")
+    return tmp_path / "m.vtm"
+
+
+def test_newer_and_foreign_format(saved: Path) -> None:
+    rewrite(saved, lambda h: h.update(version=MAP_VERSION + 1))
+    expect_error(saved, ":header.version:", "version 2", "newer vtm-bt")
+    rewrite(saved, lambda h: h.update(version=1, format="other-map"))
+    expect_error(saved, ":header.format:", MAP_FORMAT, "other-map")
+
+
+def test_inconsistent_arrays(saved: Path) -> None:
+    good = dict(np.load(saved, allow_pickle=False))
+    rewrite(saved, offsets=np.array([0, 1, 2, 3, 999]))
+    expect_error(saved, ":offsets:", "non-decreasing")
+    rewrite(saved, offsets=good["offsets"][:-1])
+    expect_error(saved, ":offsets:", "5 integers")
+    rewrite(saved, offsets=good["offsets"], keypoints=good["keypoints"].astype(np.float64))
+    expect_error(saved, ":keypoints:", "float32")
+    rewrite(saved, keypoints=good["keypoints"], descriptors=good["descriptors"][:-1])
+    expect_error(saved, ":descriptors:", "float32 or uint8")
+    rewrite(saved, descriptors=np.array(["x"] * len(good["keypoints"])))
+    expect_error(saved, ":descriptors:")
+
+
+def test_bad_header_entries(saved: Path) -> None:
+    pristine = saved.read_bytes()
+
+    def broken(edit) -> Path:
+        saved.write_bytes(pristine)
+        rewrite(saved, edit)
+        return saved
+
+    # Location 1 stores models 0, 1 and 3.
+    def model(value: int):
+        return lambda h: h["locations"][1]["detections"][0].update(model=value)
+
+    expect_error(broken(model(99)), ":locations[1].detections[0].model:", "0..3", "99")
+    expect_error(broken(model(1)), ":locations[1].detections[1].model:", "model 1 comes twice")
+    expect_error(broken(lambda h: h["locations"][2].pop("pose")), ":locations[2].pose:",
+                 "missing")
+    expect_error(broken(lambda h: h["locations"][2].update(index=5)), ":locations[2].index:")
+    expect_error(broken(lambda h: h["models"][0].update(image_size="big")),
+                 ":models[0].image_size:", "a list")
+    expect_error(broken(lambda h: h["models"].pop()), ":offsets:", "4 integers")
+    expect_error(broken(lambda h: h.update(world=3)), ":world:", "a string")
+    expect_error(broken(lambda h: h["features"]["params"].update(k=[1])),
+                 ":features.params.k:")
+
+
+def test_load_time_of_a_realistic_map(tmp_path: Path) -> None:
+    # 400 models x 500 SIFT descriptors (102 MB of float32), 100 locations x 90 detections.
+    taught = make_map(models=400, keypoints=500, locations=100)
+    start = time.perf_counter()
+    save_map(taught, tmp_path / "big.vtm")
+    saved_in = time.perf_counter() - start
+    start = time.perf_counter()
+    loaded = load_map(tmp_path / "big.vtm")
+    loaded_in = time.perf_counter() - start
+    size = (tmp_path / "big.vtm").stat().st_size / 1e6
+    print(f"\nmap of {size:.0f} MB: saved in {saved_in:.2f} s, loaded in {loaded_in:.2f} s")
+    assert sum(len(m.descriptors) for m in loaded.models) == sum(
+        len(m.descriptors) for m in taught.models)
+    np.testing.assert_array_equal(loaded.models[399].descriptors, taught.models[399].descriptors)

@@ -1,0 +1,67 @@
+"""Search-space pruning (section 5.3.2) on 20 locations along a line, 1 m apart."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from vtm_bt.geometry import Pose
+from vtm_bt.localisation.estimate import Estimate
+from vtm_bt.localisation.pruning import SearchSpace
+from vtm_bt.mapping.model import Location
+from vtm_bt.vision.detection import Detection
+
+
+def det(model: int) -> Detection:
+    return Detection(model=model, matches=10, centroid=(0.0, 0.0), body_x=0.0, body_y=0.0,
+                     cov_x=1.0, cov_y=1.0, cov_xy=0.0, box=(0.0, 0.0, 1.0, 1.0))
+
+
+def line(targets: set[int]) -> list[Location]:
+    # Location i sits at x = i metres and stores models i and i + 100.
+    return [Location(i, Pose(float(i), 0.0, math.pi / 2), i in targets,
+                     {i: det(i), i + 100: det(i + 100)}) for i in range(20)]
+
+
+def at(index: int | None) -> Estimate:
+    if index is None:
+        return Estimate(None, math.inf, False, 0, 20, "no detections")
+    return Estimate(index, 0.1, False, 3, 20, "ok")
+
+
+def test_first_all_then_a_quarter_nearest() -> None:
+    space = SearchSpace(line({18, 19}))
+    assert space.candidates(None) == list(range(20))
+    assert space.candidates(at(None)) == list(range(20))
+    assert space.candidates(at(5)) == [3, 4, 5, 6, 7]
+    assert space.candidates(at(0)) == [0, 1, 2, 3, 4]
+    assert space.candidates(at(15)) == [13, 14, 15, 16, 17]
+
+
+def test_target_among_nearest_adds_half_and_all_targets() -> None:
+    space = SearchSpace(line({13, 19}))
+    # Nearest 5 of 11: 9..13 holds target 13 -> nearest 10 of 11: 11, 10, 12, 9, 13, 8, 14,
+    # 7, 15 and (tie 6 / 16 at 5 m -> lower index) 6; plus every target (19).
+    assert space.candidates(at(11)) == [6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 19]
+    assert space.candidates(at(8)) == [6, 7, 8, 9, 10]   # no target within the nearest 5
+
+
+def test_objects_of_the_candidates() -> None:
+    space = SearchSpace(line(set()))
+    assert space.objects([3, 4]) == {3, 4, 103, 104}
+    assert space.objects(space.candidates(at(None))) == set(range(20)) | set(range(100, 120))
+    assert space.objects([]) == set()
+
+
+def test_fractions_and_bad_input() -> None:
+    space = SearchSpace(line(set()), fraction=0.1)
+    assert space.candidates(at(10)) == [9, 10]
+    small = SearchSpace(line(set())[:3])                 # ceil(3 / 4) = 1: only the estimate
+    assert small.candidates(at(1)) == [1]
+    with pytest.raises(ValueError, match="not in the search space"):
+        space.candidates(at(42))
+    with pytest.raises(ValueError, match="fraction"):
+        SearchSpace(line(set()), fraction=0.0)
+    with pytest.raises(ValueError, match="unique"):
+        SearchSpace(line(set()) + line(set())[:1])

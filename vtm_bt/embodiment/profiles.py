@@ -1,0 +1,104 @@
+"""Embodiment profiles: which class each tree leaf name binds to, with what default parameters.
+
+A tree file names leaves (``LookAround``, ``StepForward``...); the embodiment binds them, so
+``--embodiment`` runs one tree on either robot (DESIGN.md "Embodiments", thesis 3.3.2):
+
+- Nao: a 10-view head scan (yaw -60..60 in 30-degree steps x pitch +-10), the full heading
+  correction, 25 cm steps, front sonars, a noisy walk.
+- Pioneer: two fixed cameras (no look-around), fixed 5-degree turns with a +-5-degree dead band,
+  5 cm steps in a continuous loop, a range finder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import partial
+
+import py_trees
+
+from behaviours import (
+    AtTarget,
+    CorrectOrientation,
+    Detect,
+    EstimateLocation,
+    Explore,
+    LookAround,
+    ObstacleAvoid,
+    StepForward,
+    Stop,
+)
+from behaviours.perception import scan_views
+from vtm_bt.embodiment.robots import NAO, PIONEER, RobotSpec
+
+LeafFactory = Callable[..., py_trees.behaviour.Behaviour]
+Registry = Mapping[str, LeafFactory]
+
+
+@dataclass(frozen=True)
+class Embodiment:
+    """A robot plus the leaf bindings and defaults that suit it.
+
+    Attributes:
+        name: "nao" or "pioneer".
+        robot: the physical description (cameras, sensors, motion).
+        yaws, pitches: look-around head views, degrees (teaching uses the same).
+        step: walking step of StepForward, metres.
+        leaves: leaf name -> factory (a class, or functools.partial with defaults).
+    """
+
+    name: str
+    robot: RobotSpec
+    yaws: tuple[float, ...]
+    pitches: tuple[float, ...]
+    step: float
+    leaves: Mapping[str, LeafFactory]
+
+    @property
+    def views(self) -> list[tuple[float, float]]:
+        """Look-around head (yaw, pitch) views in radians."""
+        return scan_views(self.yaws, self.pitches)
+
+
+def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
+              turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
+              confirm: int) -> dict[str, LeafFactory]:
+    return {
+        "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
+        "Detect": partial(Detect, forget_after=forget_after),
+        "EstimateLocation": EstimateLocation,
+        "AtTarget": partial(AtTarget, confirm=confirm),
+        "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band),
+        "StepForward": partial(StepForward, step=step),
+        "ObstacleAvoid": partial(ObstacleAvoid, range=avoid_range),
+        "Explore": Explore,
+        "Stop": Stop,
+    }
+
+
+NAO_YAWS = (-60.0, -30.0, 0.0, 30.0, 60.0)
+NAO_PITCHES = (-10.0, 10.0)
+
+EMBODIMENTS: dict[str, Embodiment] = {
+    "nao": Embodiment("nao", NAO, NAO_YAWS, NAO_PITCHES, 0.25, _bindings(
+        NAO_YAWS, NAO_PITCHES, step=0.25, turn_step=0.0, dead_band=0.0, forget_after=0.0,
+        avoid_range=0.4, confirm=2)),
+    "pioneer": Embodiment("pioneer", PIONEER, (0.0,), (0.0,), 0.05, _bindings(
+        (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
+        avoid_range=0.5, confirm=4)),
+}
+
+REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}
+
+
+def embodiment(name: str) -> Embodiment:
+    """The embodiment called ``name``.
+
+    Raises:
+        KeyError: naming the known embodiments.
+    """
+    try:
+        return EMBODIMENTS[name]
+    except KeyError:
+        raise KeyError(f"unknown embodiment {name!r}; expected one of {sorted(EMBODIMENTS)}") \
+            from None

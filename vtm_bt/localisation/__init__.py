@@ -1,0 +1,1 @@
+"""Where am I on the taught path: location estimate, search-space pruning, forgetting, heading."""

@@ -1,0 +1,58 @@
+"""Heading correction against the estimated location (thesis eq. 4.9, section 4.3.6).
+
+Sign: ``body_x`` is counter-clockwise positive (an object to the left is positive). With world
+bearing b of a landmark and robot heading h, ``body_x = b - h``; so ``body_x now - body_x stored``
+equals ``h_stored - h_now``: the counter-clockwise turn that restores the taught heading.
+A landmark further left than when taught means the robot is turned right: turn left (positive).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from vtm_bt.geometry import wrap_angle
+from vtm_bt.mapping.model import Location
+from vtm_bt.vision.detection import Detection
+
+
+def heading_correction(detections: Sequence[Detection], location: Location) -> float | None:
+    """Eq. 4.9 as a circular mean: the turn that faces the robot as it was taught there.
+
+    Args:
+        detections: current detections (``body_x`` in radians, CCW positive).
+        location: the estimated stored location.
+
+    Returns:
+        The counter-clockwise turn in radians, in [-pi, pi); None when no object is shared.
+    """
+    diffs = [d.body_x - location.detections[d.model].body_x
+             for d in detections if d.model in location.detections]
+    if not diffs:
+        return None
+    angles = np.asarray(diffs, dtype=float)
+    return wrap_angle(math.atan2(float(np.sin(angles).mean()), float(np.cos(angles).mean())))
+
+
+def fixed_step_turn(correction: float, step: float, dead_band: float) -> float:
+    """The Pioneer's turn: a fixed step toward the correction, nothing inside the dead band.
+
+    Args:
+        correction: wanted counter-clockwise turn, radians.
+        step: the fixed turn, radians (> 0); the thesis used 5 degrees.
+        dead_band: no turn while ``|correction| <= dead_band``, radians (>= 0).
+
+    Returns:
+        ``+step``, ``-step`` or 0.0, radians counter-clockwise.
+
+    Raises:
+        ValueError: step not positive or dead band negative.
+    """
+    if step <= 0.0 or dead_band < 0.0:
+        raise ValueError("step must be > 0 and dead_band >= 0 (radians)")
+    wanted = wrap_angle(correction)
+    if abs(wanted) <= dead_band:
+        return 0.0
+    return math.copysign(step, wanted)

@@ -1,0 +1,72 @@
+"""Search-space pruning while repeating a path (thesis section 5.3.2).
+
+1. With no usable last estimate, all L locations are candidates (and every model is searched).
+2. Otherwise the l = ceil(L * fraction) locations nearest the last estimate (distance between
+   the stored poses, metres; ties to the lower index), default L/4; only their objects are
+   searched for.
+3. When one of those is a target location, the l = ceil(L * target_fraction) nearest (default
+   L/2) plus every target location.
+
+The rule is applied afresh at every call from the last estimate alone: it keeps no state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Sequence
+
+from vtm_bt.localisation.estimate import Estimate
+from vtm_bt.mapping.model import Location
+
+
+class SearchSpace:
+    """Which stored locations (and which object models) to compare at the next estimate.
+
+    Args:
+        locations: the stored locations of the path.
+        fraction: share of L searched near the last estimate (thesis: 1/4).
+        target_fraction: share of L once a target is near (thesis: 1/2).
+
+    Raises:
+        ValueError: fractions outside (0, 1] or two locations with one index.
+    """
+
+    def __init__(self, locations: Sequence[Location], fraction: float = 0.25,
+                 target_fraction: float = 0.5) -> None:
+        if not (0.0 < fraction <= 1.0 and 0.0 < target_fraction <= 1.0):
+            raise ValueError("fraction and target_fraction must lie in (0, 1]")
+        self._locations = {loc.index: loc for loc in locations}
+        if len(self._locations) != len(locations):
+            raise ValueError("location indices must be unique")
+        size = len(self._locations)
+        self.near = max(1, math.ceil(size * fraction))
+        self.near_target = max(1, math.ceil(size * target_fraction))
+        self._targets = {i for i, loc in self._locations.items() if loc.is_target}
+
+    def _nearest(self, index: int, count: int) -> list[int]:
+        centre = self._locations[index].pose
+        order = sorted(self._locations,
+                       key=lambda i: (centre.distance_to(self._locations[i].pose), i))
+        return order[:count]
+
+    def candidates(self, last: Estimate | None) -> list[int]:
+        """Location indices to compare, ascending.
+
+        Args:
+            last: the previous estimate; None or one without a location searches everything.
+
+        Raises:
+            ValueError: the estimate names a location that is not in this search space.
+        """
+        if last is None or last.location is None:
+            return sorted(self._locations)
+        if last.location not in self._locations:
+            raise ValueError(f"location {last.location} is not in the search space")
+        near = self._nearest(last.location, self.near)
+        if self._targets.isdisjoint(near):
+            return sorted(near)
+        return sorted(set(self._nearest(last.location, self.near_target)) | self._targets)
+
+    def objects(self, candidates: Collection[int]) -> set[int]:
+        """Model ids stored at the given locations: the only models worth searching for."""
+        return {m for i in candidates for m in self._locations[i].detections}

@@ -1,0 +1,231 @@
+"""Training locations of a path: the vector field leading along a route to its target.
+
+A path's training locations are either given explicitly (``PathSpec.locations``) or laid out as
+a vector field (``PathSpec.field``, FORMATS.md ``field: {spacing, width, lookahead}``):
+
+- rows: every ``spacing`` metres of arc length along the route polyline (0, s, 2 s, ... and the
+  route's end too when the last sample falls more than s/2 short of it), and at lateral offsets
+  j * spacing for |j * spacing| <= width on either side of the route (left normal of the
+  segment the sample lies on);
+- corner fans: on the outside of every bend, rings of radius j * spacing (j >= 1) around the
+  vertex, from the incoming segment's normal to the outgoing one's at about ``spacing`` apart,
+  filling the wedge the two segments' rows leave open (a round join);
+- the target fill: a grid of pitch ``spacing`` centred on the target centre and aligned with the
+  route's final direction, clipped to the target circle;
+- a candidate closer than spacing / 2 to one already laid out is dropped (inner corners, rows
+  that meet the target grid).
+
+Headings: a location outside the target circle faces the point ``lookahead`` metres further along
+the route than its own projection on the route (clipped to the route's end), so locations off
+the route steer back to it (DESIGN.md: parallel headings give no pull back). A location inside
+the target circle faces along the route's final direction: that is how the robot faces when it
+arrives, so what it sees there matches what was stored; and such a location is a target anyway.
+
+Everything is metres and radians in the world frame. Pure numpy: no I/O.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.world.spec import PathSpec, WorldSpec
+
+_EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class TrainingLocation:
+    """One place the robot is taught at: index in the path, pose, target flag."""
+
+    index: int
+    pose: Pose
+    is_target: bool
+
+
+def training_locations(path: PathSpec,
+                       keep: Callable[[float, float], bool] | None = None
+                       ) -> list[TrainingLocation]:
+    """The training locations of a path, in teaching order.
+
+    Explicit ``path.locations`` are used as given (``keep`` is not applied to them); otherwise
+    the vector field of ``path.field`` is laid out as the module docstring describes. Either way
+    a location is a target when it lies inside ``path.target``.
+
+    Args:
+        path: the path to teach.
+        keep: optional filter on field candidates, called with (x, y) in metres; a candidate is
+            kept when it returns True. Pass e.g. ``free_space(world)`` so that no location lies
+            in or next to a wall or an obstacle.
+
+    Returns:
+        The locations, indexed 0..N-1.
+
+    Raises:
+        ValueError: when the path has neither explicit locations nor a field, or its route
+            has zero length.
+    """
+    if path.locations is not None:
+        poses = list(path.locations)
+    elif path.field is not None:
+        poses = _field_poses(path, keep)
+    else:
+        raise ValueError(f"path {path.name!r} has neither locations nor a field")
+    return [TrainingLocation(i, pose, path.target.contains(pose.x, pose.y))
+            for i, pose in enumerate(poses)]
+
+
+def free_space(world: WorldSpec, clearance: float = 0.2) -> Callable[[float, float], bool]:
+    """A ``keep`` filter: True where a point is inside the world and at least ``clearance``
+    metres from every wall segment, landmark box and static obstacle (moving ones are ignored).
+
+    Args:
+        world: the world the path lives in.
+        clearance: the smallest allowed distance in metres.
+    """
+    segments = _world_segments(world)
+    boxes = [(lm.center, lm.size, lm.angle) for lm in world.landmarks if lm.kind == "box"]
+    boxes += [(ob.center, ob.size, ob.angle) for ob in world.obstacles
+              if ob.kind == "box" and not ob.moving]
+    circles = [(ob.center, ob.radius) for ob in world.obstacles
+               if ob.kind == "circle" and not ob.moving]
+    width, height = world.size
+
+    def keep(x: float, y: float) -> bool:
+        if not (clearance <= x <= width - clearance and clearance <= y <= height - clearance):
+            return False
+        point = np.array([x, y])
+        if len(segments) and float(np.min(point_segment_distances(point, segments))) < clearance:
+            return False
+        if any(box_distance(point, c, s, a) < clearance for c, s, a in boxes):
+            return False
+        return all(math.hypot(x - c[0], y - c[1]) - r >= clearance for c, r in circles)
+
+    return keep
+
+
+def point_segment_distances(point: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """Distances in metres from a point (2,) to each segment of a (K, 2, 2) array."""
+    a, b = segments[:, 0], segments[:, 1]
+    ab = b - a
+    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), _EPS)
+    t = np.clip(np.einsum("ij,ij->i", point - a, ab) / length2, 0.0, 1.0)
+    return np.linalg.norm(a + t[:, None] * ab - point, axis=1)
+
+
+def box_distance(point: np.ndarray, center: np.ndarray, size: np.ndarray, angle: float) -> float:
+    """Distance in metres from a point to a rotated rectangle; negative inside it."""
+    c, s = math.cos(angle), math.sin(angle)
+    dx, dy = point[0] - center[0], point[1] - center[1]
+    local = np.abs([c * dx + s * dy, -s * dx + c * dy]) - np.asarray(size) / 2.0
+    outside = float(np.linalg.norm(np.maximum(local, 0.0)))
+    return outside if outside > 0.0 else float(np.max(local))
+
+
+def _world_segments(world: WorldSpec) -> np.ndarray:
+    """Every wall polyline's segments as a (K, 2, 2) array."""
+    parts = [np.stack([w.points[:-1], w.points[1:]], axis=1) for w in world.walls]
+    return np.concatenate(parts) if parts else np.zeros((0, 2, 2))
+
+
+class _Route:
+    """A polyline with arc-length lookup and projection."""
+
+    def __init__(self, points: np.ndarray) -> None:
+        points = np.asarray(points, dtype=float)
+        steps = np.diff(points, axis=0)
+        lengths = np.linalg.norm(steps, axis=1)
+        keep = lengths > _EPS
+        if not np.any(keep):
+            raise ValueError("a route needs at least two distinct points")
+        self.starts = points[:-1][keep]
+        self.lengths = lengths[keep]
+        self.dirs = steps[keep] / self.lengths[:, None]
+        self.cum = np.concatenate([[0.0], np.cumsum(self.lengths)])
+        self.length = float(self.cum[-1])
+
+    def segment_at(self, s: float) -> int:
+        """Index of the segment holding arc length s (a vertex belongs to the next one)."""
+        i = int(np.searchsorted(self.cum, s, side="right")) - 1
+        return min(max(i, 0), len(self.lengths) - 1)
+
+    def point_at(self, s: float) -> np.ndarray:
+        s = min(max(s, 0.0), self.length)
+        i = self.segment_at(s)
+        return self.starts[i] + self.dirs[i] * (s - self.cum[i])
+
+    def project(self, point: np.ndarray) -> float:
+        """Arc length of the route point nearest to ``point``."""
+        t = np.clip(np.einsum("ij,ij->i", point - self.starts, self.dirs), 0.0, self.lengths)
+        nearest = self.starts + self.dirs * t[:, None]
+        i = int(np.argmin(np.linalg.norm(nearest - point, axis=1)))
+        return float(self.cum[i] + t[i])
+
+
+def _left(direction: np.ndarray) -> np.ndarray:
+    return np.array([-direction[1], direction[0]])
+
+
+def _field_points(route: _Route, spacing: float, width: float, target_center: np.ndarray,
+                  target_radius: float) -> list[np.ndarray]:
+    """Candidate positions (rows, corner fans, target grid) before de-duplication."""
+    rows = int(math.floor(width / spacing + _EPS))
+    offsets = [j * spacing for j in range(-rows, rows + 1)]
+    arcs = list(np.arange(0.0, route.length + _EPS, spacing))
+    if route.length - arcs[-1] > spacing / 2.0:
+        arcs.append(route.length)
+    points = []
+    for s in arcs:
+        normal = _left(route.dirs[route.segment_at(s)])
+        base = route.point_at(s)
+        points += [base + off * normal for off in offsets]
+    for k in range(1, len(route.lengths)):
+        d_in, d_out = route.dirs[k - 1], route.dirs[k]
+        turn = math.atan2(d_in[0] * d_out[1] - d_in[1] * d_out[0], float(d_in @ d_out))
+        if abs(turn) < _EPS:
+            continue
+        outside = -_left(d_in) if turn > 0 else _left(d_in)  # a left turn's outside: right
+        start = math.atan2(outside[1], outside[0])
+        vertex = route.starts[k]
+        for j in range(1, rows + 1):
+            radius = j * spacing
+            count = max(int(round(abs(turn) * radius / spacing)) - 1, 0)
+            for m in range(count + 2):  # both ends too: the first is a row's missing end
+                a = start + turn * m / (count + 1)
+                points.append(vertex + radius * np.array([math.cos(a), math.sin(a)]))
+    final = route.dirs[-1]
+    n = int(math.floor(target_radius / spacing + _EPS))
+    for i in range(-n, n + 1):
+        for j in range(-n, n + 1):
+            if math.hypot(i, j) * spacing <= target_radius + _EPS:
+                points.append(target_center + spacing * (i * final + j * _left(final)))
+    return points
+
+
+def _field_poses(path: PathSpec, keep: Callable[[float, float], bool] | None) -> list[Pose]:
+    spec = path.field
+    assert spec is not None
+    route = _Route(path.route)
+    final_heading = math.atan2(route.dirs[-1][1], route.dirs[-1][0])
+    candidates = _field_points(route, spec.spacing, spec.width, np.asarray(path.target.center),
+                               path.target.radius)
+    kept: list[np.ndarray] = []
+    poses = []
+    for p in candidates:
+        if any(float(np.linalg.norm(p - q)) < spec.spacing / 2.0 for q in kept):
+            continue
+        if keep is not None and not keep(float(p[0]), float(p[1])):
+            continue
+        kept.append(p)
+        if path.target.contains(float(p[0]), float(p[1])):
+            heading = final_heading
+        else:
+            aim = route.point_at(route.project(p) + spec.lookahead) - p
+            heading = (math.atan2(aim[1], aim[0]) if float(np.linalg.norm(aim)) > _EPS
+                       else final_heading)
+        poses.append(Pose(float(p[0]), float(p[1]), wrap_angle(heading)))
+    return poses

@@ -1,0 +1,360 @@
+"""The map file: one versioned, atomically written, validated file holding a taught path.
+
+Layout: a numpy ``.npz`` zip archive (written by ``numpy.savez``, read with
+``allow_pickle=False``) of four arrays:
+
+- ``header``: the UTF-8 bytes of a JSON object (uint8, 1-D) - ``format`` ("vtm-bt-map"),
+  ``version`` (1), ``world``, ``path``, ``embodiment``, ``features`` ({name, params}),
+  ``min_matches``, ``models`` (per model: id, image_size [w, h] px, pose [x, y, deg],
+  camera_yaw deg) and ``locations`` (per location: index, pose [x, y, deg], target, and its
+  detections with every Detection field but the keypoints; body_x/body_y in degrees,
+  centroid/box in px, covariances in px^2, time in s).
+- ``keypoints``: (N, 2) float32, the keypoints of all models one after the other (px).
+- ``descriptors``: (N, D) float32 or uint8, in the same order.
+- ``offsets``: (M + 1,) int64; model i owns rows ``offsets[i]:offsets[i + 1]``.
+
+Saving writes a temporary file beside the target, fsyncs it and renames it over the target, so
+a crash leaves either the old map or the new one. Loading checks everything it relies on and
+reports a bad file as one InputError (file, place, what was expected).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import secrets
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vtm_bt.errors import InputError
+from vtm_bt.geometry import Pose
+from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap
+from vtm_bt.vision.detection import Detection
+
+MAP_FORMAT = "vtm-bt-map"
+MAP_VERSION = 1
+
+_ZIP_MAGIC = b"PK\x03\x04"
+_ARRAYS = ("keypoints", "descriptors", "offsets")
+_DESCRIPTOR_DTYPES = (np.dtype(np.float32), np.dtype(np.uint8))
+
+
+# ----------------------------------------------------------------------------- saving
+
+def _pose_out(pose: Pose) -> list[float]:
+    return [pose.x, pose.y, math.degrees(pose.theta)]
+
+
+def _detection_out(d: Detection) -> dict[str, Any]:
+    return {"model": d.model, "matches": d.matches, "centroid": list(d.centroid),
+            "body_x": math.degrees(d.body_x), "body_y": math.degrees(d.body_y),
+            "cov_x": d.cov_x, "cov_y": d.cov_y, "cov_xy": d.cov_xy, "box": list(d.box),
+            "views": d.views, "time": d.time, "camera": d.camera}
+
+
+def _header_out(taught: TaughtMap) -> dict[str, Any]:
+    for loc in taught.locations:
+        for key, d in loc.detections.items():
+            if key != d.model:
+                raise ValueError(f"location {loc.index} files model {d.model}'s detection "
+                                 f"under key {key}")
+    return {
+        "format": MAP_FORMAT, "version": MAP_VERSION,
+        "world": taught.world, "path": taught.path, "embodiment": taught.embodiment,
+        "features": {"name": taught.features.name, "params": dict(taught.features.params)},
+        "min_matches": taught.min_matches,
+        "models": [{"id": m.id, "image_size": list(m.image_size), "pose": _pose_out(m.pose),
+                    "camera_yaw": math.degrees(m.camera_yaw)} for m in taught.models],
+        "locations": [{"index": loc.index, "pose": _pose_out(loc.pose), "target": loc.is_target,
+                       "detections": [_detection_out(d) for d in loc.detections.values()]}
+                      for loc in taught.locations],
+    }
+
+
+def _arrays_out(models: tuple[ObjectModel, ...]) -> dict[str, np.ndarray]:
+    layouts = {(np.asarray(m.descriptors).dtype, np.shape(m.descriptors)[1:]) for m in models}
+    if len(layouts) > 1:
+        raise ValueError(f"all models need descriptors of one dtype and width, found {layouts}")
+    dtype, tail = layouts.pop() if layouts else (np.dtype(np.float32), (0,))
+    if dtype not in _DESCRIPTOR_DTYPES or len(tail) != 1:
+        raise ValueError(f"descriptors must be (N, D) float32 or uint8, found {dtype} {tail}")
+    for m in models:
+        if len(m.keypoints) != len(m.descriptors):
+            raise ValueError(f"model {m.id}: {len(m.keypoints)} keypoints but "
+                             f"{len(m.descriptors)} descriptors")
+    sizes = [len(m.keypoints) for m in models]
+    return {
+        "keypoints": np.concatenate([np.asarray(m.keypoints, np.float32).reshape(-1, 2)
+                                     for m in models] or [np.zeros((0, 2), np.float32)]),
+        "descriptors": np.concatenate([m.descriptors for m in models]
+                                      or [np.zeros((0, tail[0]), dtype)]),
+        "offsets": np.concatenate([[0], np.cumsum(sizes, dtype=np.int64)]).astype(np.int64),
+    }
+
+
+def _fsync_folder(folder: Path) -> None:
+    if not hasattr(os, "O_DIRECTORY"):
+        return
+    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def save_map(taught: TaughtMap, path: str | Path) -> None:
+    """Write a taught map atomically (temporary file in the same folder, fsync, rename).
+
+    Args:
+        taught: the map.
+        path: the map file to create or replace (suggested suffix ``.vtm``).
+
+    Raises:
+        ValueError: inconsistent models (descriptor dtypes or widths, row counts).
+        OSError: the folder is not writable; the old map, if any, is left as it was.
+    """
+    path = Path(path)
+    header = json.dumps(_header_out(taught), separators=(",", ":")).encode("utf-8")
+    arrays = _arrays_out(taught.models)
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        with open(tmp, "xb") as f:
+            np.savez(f, header=np.frombuffer(header, dtype=np.uint8), **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    _fsync_folder(path.parent)
+
+
+# ----------------------------------------------------------------------------- loading
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+_KINDS: dict[str, Callable[[Any], bool]] = {
+    "a string": lambda v: isinstance(v, str),
+    "an integer": _is_int,
+    "a number": _is_number,
+    "true or false": lambda v: isinstance(v, bool),
+    "a list": lambda v: isinstance(v, list),
+    "an object": lambda v: isinstance(v, dict),
+}
+
+
+class _Header:
+    """Typed access to the header's JSON with errors that name the key path."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, expected: str) -> InputError:
+        return InputError(self.source, where, expected)
+
+    def get(self, obj: dict[str, Any], key: str, kind: str, where: str = "") -> Any:
+        place = f"{where}.{key}" if where else key
+        if key not in obj:
+            raise self.fail(place, f"{kind}; the key is missing")
+        value = obj[key]
+        if not _KINDS[kind](value):
+            raise self.fail(place, f"{kind}, found {value!r:.60}")
+        return value
+
+    def numbers(self, obj: dict[str, Any], key: str, count: int, where: str) -> list[float]:
+        values = self.get(obj, key, "a list", where)
+        if len(values) != count or not all(_is_number(v) for v in values):
+            raise self.fail(f"{where}.{key}", f"a list of {count} numbers, found {values!r:.60}")
+        return [float(v) for v in values]
+
+    def items(self, obj: dict[str, Any], key: str, where: str = "") -> list[dict[str, Any]]:
+        values = self.get(obj, key, "a list", where)
+        place = f"{where}.{key}" if where else key
+        for i, v in enumerate(values):
+            if not isinstance(v, dict):
+                raise self.fail(f"{place}[{i}]", f"an object, found {v!r:.60}")
+        return values
+
+    def pose(self, obj: dict[str, Any], where: str) -> Pose:
+        return Pose.from_degrees(*self.numbers(obj, "pose", 3, where))
+
+
+def _read_archive(source: str, path: Path) -> dict[str, np.ndarray]:
+    try:
+        with open(path, "rb") as f:
+            magic = f.read(len(_ZIP_MAGIC))
+    except FileNotFoundError:
+        raise InputError(source, None, "a vtm-bt map file; there is no such file") from None
+    except OSError as e:
+        raise InputError(source, None, f"a readable vtm-bt map file ({e.strerror})") from None
+    if magic != _ZIP_MAGIC:
+        raise InputError(source, None, "a vtm-bt map file (an .npz zip archive); "
+                                       "this file is something else")
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if "header" not in npz.files:
+                raise InputError(source, "header", "a 'header' entry; this zip archive is "
+                                                   "not a vtm-bt map")
+            return {name: npz[name] for name in ("header", *_ARRAYS) if name in npz.files}
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as e:
+        raise InputError(source, None, f"a complete vtm-bt map file; it is truncated or "
+                                       f"damaged ({e})") from None
+
+
+def _decode_header(source: str, raw: np.ndarray) -> dict[str, Any]:
+    if raw.dtype != np.uint8 or raw.ndim != 1:
+        raise InputError(source, "header", "the header as 1-D uint8 JSON bytes")
+    try:
+        header = json.loads(raw.tobytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise InputError(source, "header", f"a JSON object ({e})") from None
+    if not isinstance(header, dict) or header.get("format") != MAP_FORMAT:
+        found = header.get("format") if isinstance(header, dict) else type(header).__name__
+        raise InputError(source, "header.format", f"format {MAP_FORMAT!r}, found {found!r:.60}")
+    version = header.get("version")
+    if not _is_int(version) or version < 1:
+        raise InputError(source, "header.version", f"a version number >= 1, found {version!r}")
+    if version > MAP_VERSION:
+        raise InputError(source, "header.version",
+                         f"map version {MAP_VERSION} or older; this map is version {version}, "
+                         "written by a newer vtm-bt (upgrade vtm-bt or teach the path again)")
+    return header
+
+
+def _check_arrays(source: str, arrays: dict[str, np.ndarray], models: int) -> None:
+    for name in _ARRAYS:
+        if name not in arrays:
+            raise InputError(source, name, f"a {name!r} array; it is missing")
+    kp, desc, off = arrays["keypoints"], arrays["descriptors"], arrays["offsets"]
+    if kp.dtype != np.float32 or kp.ndim != 2 or kp.shape[1] != 2:
+        raise InputError(source, "keypoints",
+                         f"an (N, 2) float32 array, found {kp.dtype} {kp.shape}")
+    if desc.dtype not in _DESCRIPTOR_DTYPES or desc.ndim != 2 or len(desc) != len(kp):
+        raise InputError(source, "descriptors", f"an ({len(kp)}, D) float32 or uint8 array, "
+                                                f"found {desc.dtype} {desc.shape}")
+    if off.dtype.kind not in "iu" or off.shape != (models + 1,):
+        raise InputError(source, "offsets", f"{models + 1} integers (one more than the models), "
+                                            f"found {off.dtype} {off.shape}")
+    if off[0] != 0 or off[-1] != len(kp) or np.any(np.diff(off) < 0):
+        raise InputError(source, "offsets", f"non-decreasing offsets from 0 to {len(kp)}")
+
+
+def _models_in(h: _Header, entries: list[dict[str, Any]],
+               arrays: dict[str, np.ndarray]) -> tuple[ObjectModel, ...]:
+    off = arrays["offsets"]
+    models = []
+    for i, entry in enumerate(entries):
+        where = f"models[{i}]"
+        if h.get(entry, "id", "an integer", where) != i:
+            raise h.fail(f"{where}.id", f"{i} (models are numbered in order)")
+        width, height = h.numbers(entry, "image_size", 2, where)
+        a, b = int(off[i]), int(off[i + 1])
+        models.append(ObjectModel(
+            id=i, keypoints=arrays["keypoints"][a:b], descriptors=arrays["descriptors"][a:b],
+            image_size=(int(width), int(height)), pose=h.pose(entry, where),
+            camera_yaw=math.radians(h.get(entry, "camera_yaw", "a number", where))))
+    return tuple(models)
+
+
+def _detection_in(h: _Header, entry: dict[str, Any], where: str, models: int) -> Detection:
+    model = h.get(entry, "model", "an integer", where)
+    if not 0 <= model < models:
+        raise h.fail(f"{where}.model", f"a model id in 0..{models - 1}, found {model}")
+    cx, cy = h.numbers(entry, "centroid", 2, where)
+    x0, y0, x1, y1 = h.numbers(entry, "box", 4, where)
+    return Detection(
+        model=model, matches=h.get(entry, "matches", "an integer", where), centroid=(cx, cy),
+        body_x=math.radians(h.get(entry, "body_x", "a number", where)),
+        body_y=math.radians(h.get(entry, "body_y", "a number", where)),
+        cov_x=float(h.get(entry, "cov_x", "a number", where)),
+        cov_y=float(h.get(entry, "cov_y", "a number", where)),
+        cov_xy=float(h.get(entry, "cov_xy", "a number", where)),
+        box=(x0, y0, x1, y1), views=h.get(entry, "views", "an integer", where),
+        time=float(h.get(entry, "time", "a number", where)),
+        camera=h.get(entry, "camera", "a string", where))
+
+
+def _locations_in(h: _Header, header: dict[str, Any], models: int) -> tuple[Location, ...]:
+    locations = []
+    for i, entry in enumerate(h.items(header, "locations")):
+        where = f"locations[{i}]"
+        if h.get(entry, "index", "an integer", where) != i:
+            raise h.fail(f"{where}.index", f"{i} (locations are numbered in order)")
+        detections: dict[int, Detection] = {}
+        for j, d in enumerate(h.items(entry, "detections", where)):
+            detection = _detection_in(h, d, f"{where}.detections[{j}]", models)
+            if detection.model in detections:
+                raise h.fail(f"{where}.detections[{j}].model",
+                             f"one detection per model, model {detection.model} comes twice")
+            detections[detection.model] = detection
+        locations.append(Location(index=i, pose=h.pose(entry, where),
+                                  is_target=h.get(entry, "target", "true or false", where),
+                                  detections=detections))
+    return tuple(locations)
+
+
+def load_map(path: str | Path) -> TaughtMap:
+    """Read and validate a map file.
+
+    Args:
+        path: the map file.
+
+    Returns:
+        The taught map; each model's keypoints and descriptors are views into one array.
+
+    Raises:
+        InputError: the file is missing, truncated, not a map, of a newer version, or
+            inconsistent; the message names the file, the place and what was expected.
+    """
+    source = str(path)
+    arrays = _read_archive(source, Path(path))
+    header = _decode_header(source, arrays["header"])
+    h = _Header(source)
+    features = h.get(header, "features", "an object")
+    params = h.get(features, "params", "an object", "features")
+    for key, value in params.items():
+        if not isinstance(value, bool | int | float | str):
+            raise h.fail(f"features.params.{key}", f"a number, string or boolean, "
+                                                   f"found {value!r:.60}")
+    entries = h.items(header, "models")
+    _check_arrays(source, arrays, len(entries))
+    models = _models_in(h, entries, arrays)
+    return TaughtMap(
+        world=h.get(header, "world", "a string"), path=h.get(header, "path", "a string"),
+        embodiment=h.get(header, "embodiment", "a string"),
+        features=FeatureConfig(h.get(features, "name", "a string", "features"), dict(params)),
+        models=models, locations=_locations_in(h, header, len(models)),
+        min_matches=h.get(header, "min_matches", "an integer"))
+
+
+# ----------------------------------------------------------------------------- summary
+
+def map_summary(taught: TaughtMap) -> dict[str, Any]:
+    """What a map holds, as plain JSON-ready values (for ``vtm-bt map info``)."""
+    counts = [len(loc.detections) for loc in taught.locations]
+    return {
+        "world": taught.world, "path": taught.path, "embodiment": taught.embodiment,
+        "features": {"name": taught.features.name, "params": dict(taught.features.params)},
+        "min_matches": taught.min_matches,
+        "models": len(taught.models),
+        "keypoints": int(sum(len(m.keypoints) for m in taught.models)),
+        "locations": len(taught.locations),
+        "targets": len(taught.targets),
+        "detections_per_location": {
+            "min": min(counts, default=0),
+            "mean": float(np.mean(counts)) if counts else 0.0,
+            "max": max(counts, default=0)},
+    }

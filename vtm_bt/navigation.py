@@ -1,0 +1,32 @@
+"""The taught map made ready for navigation: feature backend, model bank, search space.
+
+Built once per run (building the matcher index is the expensive part) and handed to the leaves
+through ``BehaviourTree.setup(navigation=...)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from vtm_bt.localisation.pruning import SearchSpace
+from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.vision.features import FeatureBackend, backend_from_config
+from vtm_bt.vision.model_bank import ModelBank
+
+
+@dataclass
+class Navigation:
+    """What the visual leaves share: the map, the backend that built it, one index over it."""
+
+    taught: TaughtMap
+    backend: FeatureBackend
+    bank: ModelBank
+    search: SearchSpace
+
+    @classmethod
+    def from_map(cls, taught: TaughtMap) -> Navigation:
+        """Index every object model of ``taught`` once."""
+        backend = backend_from_config(taught.features)
+        bank = ModelBank(taught.models, binary=backend.binary)
+        return cls(taught=taught, backend=backend, bank=bank,
+                   search=SearchSpace(taught.locations))

@@ -1,0 +1,60 @@
+"""The run report (FORMATS.md ``--report``) and the result line printed after a run."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+from vtm_bt.drivers.base import Driver, GroundTruth
+from vtm_bt.geometry import Pose
+from vtm_bt.runner import Outcome
+from vtm_bt.world.spec import PathSpec
+
+
+def route_length(path: PathSpec) -> float:
+    """Length of the path's route polyline, metres."""
+    d = path.route[1:] - path.route[:-1]
+    return float(sum(math.hypot(*v) for v in d))
+
+
+def build_report(outcome: Outcome, driver: Driver, path: PathSpec, start: Pose, *,
+                 embodiment: str, tree: str | Path, world: str | Path, map_file: str | Path,
+                 seed: int, sim_time: float, wall_time: float) -> dict[str, Any]:
+    """Everything FORMATS.md asks of a report. ``reached`` needs the tree to have stopped and,
+    where the true pose is known (simulator), that pose inside the target circle."""
+    final = driver.true_pose() if isinstance(driver, GroundTruth) else driver.odometry()
+    distance = math.hypot(final.x - path.target.center[0], final.y - path.target.center[1])
+    inside = distance <= path.target.radius if isinstance(driver, GroundTruth) else True
+    failure = outcome.failure
+    if failure is None and outcome.stopped and not inside:
+        failure = f"stopped {distance - path.target.radius:.2f} m outside the target circle"
+    if failure is None and not outcome.stopped:
+        failure = "did not stop"
+    return {
+        "reached": bool(outcome.stopped and inside),
+        "stopped": outcome.stopped,
+        "failure": failure,
+        "steps": outcome.steps,
+        "ticks": outcome.ticks,
+        "sim_time_s": round(sim_time, 2),
+        "wall_time_s": round(wall_time, 2),
+        "start_pose": start.to_file(),
+        "final_pose": final.to_file(),
+        "distance_to_target": round(distance, 3),
+        "path_length": round(route_length(path), 3),
+        "embodiment": embodiment,
+        "tree": str(tree),
+        "world": str(world),
+        "map": str(map_file),
+        "seed": seed,
+    }
+
+
+def result_line(report: dict[str, Any]) -> str:
+    """One line summarising a run for the terminal."""
+    verdict = "REACHED" if report["reached"] else "NOT REACHED"
+    why = "" if report["reached"] else f" ({report['failure']})"
+    return (f"{verdict}{why}: {report['steps']} steps, {report['distance_to_target']:.2f} m from "
+            f"the target centre, {report['sim_time_s'] / 60:.1f} simulated min, "
+            f"{report['wall_time_s']:.1f} s wall")

@@ -1,0 +1,122 @@
+"""Ticking a loaded tree against a driver: the core of ``run``, ``debug`` and the test harness.
+
+A ``Session`` owns one py_trees BehaviourTree, its initial blackboard and the trace observer.
+Each ``tick()`` ticks the tree once and then lets time pass: a Clocked driver (the simulator)
+is advanced by ``tick_period`` simulated seconds, a real robot is given the rest of the period
+in wall time. ``run()`` ticks until the tree believes it arrived (Stop wrote /nav/arrived), the
+step, tick or time budget is spent, or something fails; the robot is stopped in every case.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import IO, Any
+
+import py_trees
+from py_trees.blackboard import Blackboard
+
+from behaviours import keys
+from vtm_bt.drivers.base import Clocked, Driver
+from vtm_bt.navigation import Navigation
+from vtm_bt.trace import TraceRecorder
+from vtm_bt.trees.loader import LoadedTree
+
+
+@dataclass
+class Outcome:
+    """How a run ended: ``stopped`` = the tree's own belief it arrived; ``failure`` = why it
+    ended otherwise (None when stopped)."""
+
+    stopped: bool
+    failure: str | None
+    ticks: int
+    steps: int
+
+
+class Session:
+    """One tree set up against one driver, ticked on demand.
+
+    Args:
+        loaded: the tree (from vtm_bt.trees.loader).
+        driver: the robot.
+        navigation: the taught map made ready (None for trees without visual leaves).
+        tick_period: seconds between ticks (simulated for a Clocked driver).
+        trace: a text stream for one JSON record per tick, or None.
+    """
+
+    def __init__(self, loaded: LoadedTree, driver: Driver, navigation: Navigation | None,
+                 tick_period: float = 0.05, trace: IO[str] | None = None) -> None:
+        Blackboard.clear()
+        for key, value in loaded.blackboard.items():
+            Blackboard.set(key, value)
+        self.loaded = loaded
+        self.driver = driver
+        self.tick_period = tick_period
+        self.tree = py_trees.trees.BehaviourTree(loaded.root)
+        self.recorder = TraceRecorder(self.tree, driver, trace)
+        self.tree.setup(driver=driver, navigation=navigation)
+
+    @property
+    def root(self) -> py_trees.behaviour.Behaviour:
+        return self.tree.root
+
+    def tick(self) -> py_trees.common.Status:
+        """Tick the tree once, then let one tick period pass."""
+        started = time.monotonic()
+        self.tree.tick(post_tick_handler=self.recorder)
+        if isinstance(self.driver, Clocked):
+            self.driver.advance(self.tick_period)
+        else:
+            time.sleep(max(0.0, self.tick_period - (time.monotonic() - started)))
+        return self.tree.root.status
+
+    @property
+    def arrived(self) -> bool:
+        return bool(Blackboard.get(keys.ARRIVED)) if Blackboard.exists(keys.ARRIVED) else False
+
+    @property
+    def steps(self) -> int:
+        return int(Blackboard.get(keys.STEPS)) if Blackboard.exists(keys.STEPS) else 0
+
+    def blackboard(self, key: str, default: Any = None) -> Any:
+        """A blackboard value by absolute key, or ``default``."""
+        return Blackboard.get(key) if Blackboard.exists(key) else default
+
+    def run(self, max_steps: int = 200, max_ticks: int = 200_000,
+            max_time: float = 3600.0) -> Outcome:
+        """Tick until arrival or a budget runs out; the robot is stopped whatever happens.
+
+        ``max_time`` is in the driver's seconds. KeyboardInterrupt stops the robot and ends the
+        run with failure "interrupted"; an exception in a leaf or the driver ends it with its
+        message as the failure.
+        """
+        failure: str | None = None
+        start = self.driver.now()
+        try:
+            while not self.arrived:
+                if self.steps >= max_steps:
+                    failure = f"step budget spent ({max_steps} steps)"
+                    break
+                if self.tree.count >= max_ticks:
+                    failure = f"tick budget spent ({max_ticks} ticks)"
+                    break
+                if self.driver.now() - start > max_time:
+                    failure = f"time budget spent ({max_time:.0f} s)"
+                    break
+                self.tick()
+        except KeyboardInterrupt:
+            failure = "interrupted"
+        except Exception as exc:  # a leaf or the driver failed: end the run, robot stopped
+            failure = f"{type(exc).__name__}: {exc}"
+        finally:
+            self.halt()
+        return Outcome(stopped=self.arrived and failure is None, failure=failure,
+                       ticks=self.tree.count, steps=self.steps)
+
+    def halt(self) -> None:
+        """Interrupt the tree (running leaves stop their motion) and stop the robot."""
+        try:
+            self.tree.interrupt()
+        finally:
+            self.driver.stop()

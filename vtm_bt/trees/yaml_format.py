@@ -1,0 +1,272 @@
+"""YAML tree files (FORMATS.md "Tree file") -> :class:`~vtm_bt.trees.spec.TreeSpec`.
+
+The text is read with ``yaml.compose`` so every mapping, key and list item keeps its line; values
+are built by PyYAML's safe constructor. The same reader accepts a plain dict (the test harness'
+input), where places are key paths such as ``root.selector.children[1]`` instead of lines.
+Duplicate keys, which PyYAML would silently merge, are errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import yaml
+
+from vtm_bt.errors import InputError
+from vtm_bt.trees import params
+from vtm_bt.trees.spec import (
+    BUILTIN_KINDS,
+    COMPOSITES,
+    DECORATORS,
+    LEAF,
+    SUBTREE,
+    Kind,
+    NodeSpec,
+    TreeSpec,
+)
+
+TOP_KEYS = ("name", "embodiment", "blackboard", "root")
+NODE_HINT = "a node: a one-key mapping such as 'sequence: {children: [...]}' or 'LeafName: {...}'"
+
+
+class _Map(dict):
+    """A mapping read from YAML that remembers its line and the line of each key."""
+
+    line: int
+    key_lines: dict[Any, int]
+
+
+class _List(list):
+    """A list read from YAML that remembers its line and the line of each item."""
+
+    line: int
+    item_lines: list[int]
+
+
+def _located(node: yaml.Node, constructor: yaml.constructor.SafeConstructor, source: str) -> Any:
+    line = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        mapping = _Map()
+        mapping.line, mapping.key_lines = line, {}
+        for key_node, value_node in node.value:
+            key = constructor.construct_object(key_node, deep=True)
+            key_line = key_node.start_mark.line + 1
+            if key in mapping:
+                raise InputError(
+                    source, f"line {key_line}", f"each key once, '{key}' is repeated "
+                    f"(first on line {mapping.key_lines[key]})"
+                )
+            mapping[key] = _located(value_node, constructor, source)
+            mapping.key_lines[key] = key_line
+        return mapping
+    if isinstance(node, yaml.SequenceNode):
+        items = _List(_located(item, constructor, source) for item in node.value)
+        items.line, items.item_lines = line, [item.start_mark.line + 1 for item in node.value]
+        return items
+    return constructor.construct_object(node, deep=True)
+
+
+def parse_yaml_text(text: str, source: str, default_name: str = "tree") -> TreeSpec:
+    """Read a YAML tree file's text.
+
+    Args:
+        text: the file's contents.
+        source: the file name used in errors.
+        default_name: the tree's name when the file has no ``name:``.
+
+    Raises:
+        InputError: bad YAML or a bad tree (see :func:`parse_document`).
+    """
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark or error.context_mark
+        where = f"line {mark.line + 1}" if mark else None
+        context = ""
+        if error.context and error.context_mark:
+            context = f", {error.context} from line {error.context_mark.line + 1}"
+        raise InputError(source, where, f"valid YAML ({error.problem or error}{context})"
+                         ) from error
+    except yaml.YAMLError as error:
+        raise InputError(source, None, f"valid YAML ({error})") from error
+    if node is None:
+        raise InputError(source, None, "a tree: a mapping with a 'root:' node")
+    return parse_document(_located(node, yaml.SafeLoader(""), source), source, default_name)
+
+
+def _place(container: Any, key: Any, path: str) -> str:
+    """Return ``"line N"`` for an item of a located container, else the key path."""
+    if isinstance(container, _Map) and key in container.key_lines:
+        return f"line {container.key_lines[key]}"
+    if isinstance(container, _List) and isinstance(key, int):
+        return f"line {container.item_lines[key]}"
+    return path
+
+
+def _own_place(value: Any, path: str) -> str:
+    return f"line {value.line}" if isinstance(value, _Map | _List) else path
+
+
+def parse_document(doc: Any, source: str, default_name: str = "tree") -> TreeSpec:
+    """Read a tree document (a mapping with ``root:``) into a TreeSpec.
+
+    Args:
+        doc: the document, as read from YAML (with lines) or given as a plain dict.
+        source: the file name (or ``<dict>``) used in errors.
+        default_name: the tree's name when the document has no ``name:``.
+
+    Raises:
+        InputError: naming the file, the line (or key path) and what was expected.
+    """
+    if not isinstance(doc, Mapping):
+        raise InputError(source, _own_place(doc, ""), "a tree: a mapping with a 'root:' node")
+    for key in doc:
+        if key not in TOP_KEYS:
+            raise InputError(
+                source, _place(doc, key, str(key)),
+                f"a top-level key among {', '.join(TOP_KEYS)}, got '{key}'"
+                + params.did_you_mean(str(key), TOP_KEYS),
+            )
+    if "root" not in doc:
+        raise InputError(source, _own_place(doc, ""), "a 'root:' node")
+    for key in ("name", "embodiment"):
+        if key in doc and not isinstance(doc[key], str):
+            raise InputError(source, _place(doc, key, key), f"a string for '{key}'")
+    board = doc.get("blackboard") or {}
+    if not isinstance(board, Mapping):
+        raise InputError(source, _place(doc, "blackboard", "blackboard"),
+                         "a mapping of '/ns/key': value for 'blackboard'")
+    for key in board:
+        if not (isinstance(key, str) and key.startswith("/")):
+            raise InputError(source, _place(board, key, f"blackboard.{key}"),
+                             f"an absolute blackboard key such as '/nav/path', got {key!r}")
+    root = parse_node(doc["root"], source, _place(doc, "root", "root"), "root")
+    return TreeSpec(
+        name=doc.get("name", default_name),
+        embodiment=doc.get("embodiment"),
+        blackboard=dict(board),
+        root=root,
+        source=source,
+    )
+
+
+def parse_node(value: Any, source: str, where: str, path: str) -> NodeSpec:
+    """Read one node (a one-key mapping) and its children.
+
+    Args:
+        value: the node as read.
+        source: the file name used in errors.
+        where: the node's place (used when the value carries no line).
+        path: its key path, for dict input.
+
+    Raises:
+        InputError: not a one-key mapping, unknown options, bad option values, missing child.
+    """
+    if not isinstance(value, Mapping) or len(value) != 1:
+        got = f"a mapping with {len(value)} keys" if isinstance(value, Mapping) else (
+            params.type_name(value) + f" {value!r}")
+        raise InputError(source, _own_place(value, where), f"{NODE_HINT}, got {got}")
+    (key, body), = value.items()
+    path = f"{path}.{key}"
+    where = _place(value, key, path)
+    if not isinstance(key, str):
+        raise InputError(source, where, f"{NODE_HINT}, got key {key!r}")
+    if key in COMPOSITES or key in DECORATORS:
+        kind = COMPOSITES.get(key) or DECORATORS[key]
+        return _parse_parent(key, kind, body, source, where, path)
+    if key == SUBTREE:
+        return _parse_subtree(body, source, where, path)
+    return _parse_leaf(key, body, source, where, path)
+
+
+def _body_mapping(kind: str, body: Any, source: str, where: str, expected: str) -> Mapping:
+    if body is None:
+        body = {}
+    if not isinstance(body, Mapping):
+        raise InputError(source, _own_place(body, where),
+                         f"{expected} under '{kind}', got {params.type_name(body)}")
+    return body
+
+
+def _name(body: Mapping, source: str, path: str) -> str | None:
+    name = body.get("name")
+    if name is not None and not isinstance(name, str):
+        raise InputError(source, _place(body, "name", f"{path}.name"),
+                         f"a string for 'name', got {params.type_name(name)}")
+    return name
+
+
+def _parse_parent(key: str, kind: Kind, body: Any, source: str, where: str, path: str) -> NodeSpec:
+    link = "children" if kind.children == "many" else "child"
+    body = _body_mapping(key, body, source, where, f"a mapping with '{link}:'")
+    allowed = ("name", link, *kind.options)
+    options: dict[str, Any] = dict(kind.defaults)
+    places: dict[str, str] = {}
+    for opt, val in body.items():
+        place = _place(body, opt, f"{path}.{opt}")
+        if opt not in allowed:
+            raise InputError(source, place, f"an option of {key} among {', '.join(allowed)}, "
+                             f"got '{opt}'" + params.did_you_mean(str(opt), allowed))
+        if opt in kind.options:
+            options[opt] = check_option(key, opt, val, kind.options[opt], source, place)
+            places[opt] = place
+    missing = sorted(kind.required - set(body))
+    if missing:
+        raise InputError(source, where, f"'{missing[0]}:' for {key}")
+    if kind.children == "one":
+        if "child" not in body:
+            raise InputError(source, where, f"one 'child:' node under {key}")
+        children = (parse_node(body["child"], source, _place(body, "child", where),
+                               f"{path}.child"),)
+    else:
+        items = body.get("children")
+        if not isinstance(items, list) or not items:
+            place = _place(body, "children", f"{path}.children") if "children" in body else where
+            raise InputError(source, place,
+                             f"'children:' with a list of at least one node under {key}")
+        children = tuple(
+            parse_node(item, source, _place(items, i, where), f"{path}.children[{i}]")
+            for i, item in enumerate(items)
+        )
+    return NodeSpec(kind=key, source=source, where=where, name=_name(body, source, path),
+                    options=options, children=children, param_where=places)
+
+
+def check_option(kind: str, opt: str, value: Any, hint: Any, source: str, place: str) -> Any:
+    """Check one composite/decorator option value; InputError (with nearest choice) if bad."""
+    try:
+        return params.coerce(value, hint)
+    except params.TypeMismatch as error:
+        choices = getattr(hint, "__args__", ()) if isinstance(value, str) else ()
+        hint_text = params.did_you_mean(value, [c for c in choices if isinstance(c, str)])
+        raise InputError(source, place, f"expected {error} for '{opt}' of {kind}, got "
+                         f"{params.type_name(value)} {value!r}{hint_text}") from error
+
+
+def _parse_subtree(body: Any, source: str, where: str, path: str) -> NodeSpec:
+    body = _body_mapping(SUBTREE, body, source, where, "a mapping with 'file:'")
+    for opt in body:
+        if opt not in ("file", "name"):
+            raise InputError(source, _place(body, opt, f"{path}.{opt}"),
+                             f"'file:' or 'name:' under subtree, got '{opt}'"
+                             + params.did_you_mean(str(opt), ("file", "name")))
+    file = body.get("file")
+    if not isinstance(file, str) or not file:
+        raise InputError(source, _place(body, "file", where),
+                         "'file:' with the path of another tree file under subtree")
+    return NodeSpec(kind=SUBTREE, source=source, where=where, name=_name(body, source, path),
+                    options={"file": file})
+
+
+def _parse_leaf(key: str, body: Any, source: str, where: str, path: str) -> NodeSpec:
+    if body is not None and not isinstance(body, Mapping):
+        kinds = ", ".join(BUILTIN_KINDS)
+        raise InputError(source, _own_place(body, where),
+                         f"a mapping of parameters for leaf '{key}' (or a composite, decorator or "
+                         f"subtree: {kinds}), got {params.type_name(body)}")
+    body = body or {}
+    values = {str(k): v for k, v in body.items() if k != "name"}
+    places = {str(k): _place(body, k, f"{path}.{k}") for k in body}
+    return NodeSpec(kind=LEAF, source=source, where=where, name=_name(body, source, path),
+                    leaf=key, params=values, param_where=places)
