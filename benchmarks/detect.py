@@ -1,6 +1,6 @@
 """Benchmark: Detect of one 640x480 frame against N object models, merged index vs per model.
 
-    python benchmarks/detect.py --models 100,431,2000 --features sift,sift@0.5,orb --json OUT
+    python benchmarks/detect.py --models 100,431,2000 --features sift@0.5,orb --json OUT
 
 For every feature spec (``NAME`` or ``NAME@SCALE``: the backend run on images resized by SCALE)
 it builds N models from seeded synthetic training images (200 textured posters, each seen from
@@ -74,8 +74,9 @@ def query_frame() -> Frame:
     return Frame(image, "top", 0.0, 0.0, focal_length_px(*SIZE, np.radians(58.0)), 0.0)
 
 
-def median_ms(run: Callable[[], object], repeats: int) -> float:
-    run()  # warm-up
+def median_ms(run: Callable[[], object], repeats: int, warm_up: bool = True) -> float:
+    if warm_up:
+        run()
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -107,7 +108,7 @@ def bench(spec: str, counts: list[int], repeats: int, loop_repeats: int) -> list
             "models": count, "features": spec, "extract_ms": round(extract, 2),
             "merged_ms": round(median_ms(lambda m=merged: m.detect_frame(frame), repeats), 2),
             "per_model_ms": round(median_ms(lambda m=looped: m.detect_frame(frame),
-                                            loop_repeats), 2),
+                                            loop_repeats, warm_up=False), 2),
             "detected": found,
             "expected": [i for i in range(0, count, POSTERS)],
             "keypoints_per_model": round(float(np.mean([len(m.keypoints) for m in subset])), 1),
@@ -121,9 +122,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", default="100,431,2000",
                         help="comma-separated model counts (default 100,431,2000)")
-    parser.add_argument("--features", default="sift,sift@0.5,orb",
-                        help="comma-separated NAME or NAME@SCALE (default sift,sift@0.5,orb; "
-                             "kaze is slow to build: about 0.12 s a model)")
+    parser.add_argument("--features", default="sift@0.5,orb",
+                        help="comma-separated NAME or NAME@SCALE (default sift@0.5,orb; full-size "
+                             "sift adds about 1.5 min, kaze about 5 min: 0.04 and 0.12 s a model)")
     parser.add_argument("--repeats", type=int, default=9, help="runs per merged timing")
     parser.add_argument("--loop-repeats", type=int, default=3, help="runs per per-model timing")
     parser.add_argument("--json", type=Path, help="write the results here")

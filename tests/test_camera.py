@@ -135,6 +135,14 @@ def test_textures_read_left_to_right_from_either_side(tmp_path):
         assert left.max() < 20 and right.min() > 235
 
 
+def test_a_world_without_walls_shows_ceiling_above_and_floor_below_the_horizon():
+    open_world = WorldSpec("open", (10.0, 10.0), 2.5, 1, 1.0, (), (), (), Pose(0, 0, 0), {})
+    image = Renderer(open_world).render(CameraView(5.0, 5.0, 0.5, 1.0, math.radians(5)))
+    horizon = 240 + F * math.tan(math.radians(5))  # 303.1
+    assert np.all(image[:303] == CEILING_SHADE) and np.all(image[303:] == FLOOR_SHADE)
+    assert math.ceil(horizon - 0.5) == 303
+
+
 def test_walls_use_arc_length_without_mirroring_or_seams(tmp_path):
     # A ramp texture along the whole counter-clockwise outline (40 m), seen from inside: it
     # must read left to right (increasing) facing a wall and across a corner (no seam).

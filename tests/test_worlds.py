@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vtm_bt.mapping.field import box_distance, free_space, training_locations
+from vtm_bt.geometry import box_corners, box_distance
+from vtm_bt.mapping.field import training_locations
+from vtm_bt.world.free_space import clearance
 
 loader = pytest.importorskip("vtm_bt.world.loader")
 
@@ -25,18 +27,24 @@ MAX_RANGE = 4.0  # metres
 MAX_INCIDENCE = math.radians(70.0)  # from a surface's normal
 
 
+def solid_boxes(world) -> list[tuple]:
+    boxes = [(lm.center, lm.size, lm.angle) for lm in world.landmarks if lm.kind == "box"]
+    return boxes + [(o.center, o.size, o.angle) for o in world.obstacles
+                    if o.kind == "box" and not o.moving]
+
+
+def free(world, x: float, y: float, margin: float) -> bool:
+    """At least ``margin`` metres from walls, boxes (and out of them) and static circles."""
+    return clearance(world, x, y) >= margin and all(
+        box_distance(np.array([x, y]), c, s, a) >= margin for c, s, a in solid_boxes(world))
+
+
 def load(name: str):
     return loader.load_world(WORLDS / f"{name}.yaml")
 
 
 def wall_segments(world) -> np.ndarray:
     return np.concatenate([np.stack([w.points[:-1], w.points[1:]], axis=1) for w in world.walls])
-
-
-def box_corners(center, size, angle) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * np.asarray(size) / 2.0
-    return local @ np.array([[c, -s], [s, c]]).T + np.asarray(center)
 
 
 def box_edges(center, size, angle) -> np.ndarray:
@@ -114,7 +122,7 @@ def field_area(path, cell: float = 0.02) -> float:
 
 
 def locations(world, name):
-    return training_locations(world.path(name), free_space(world))
+    return training_locations(world.path(name), lambda x, y: free(world, x, y, 0.2))
 
 
 @pytest.mark.parametrize("name", sorted(PATHS))
@@ -130,8 +138,7 @@ def test_world_loads_with_its_paths(name):
 def test_locations_in_free_space_with_landmarks_in_view(name):
     world = load(name)
     walls = wall_segments(world)
-    boxes = [(lm.center, lm.size, lm.angle) for lm in world.landmarks if lm.kind == "box"]
-    boxes += [(o.center, o.size, o.angle) for o in world.obstacles if o.kind == "box"]
+    boxes = solid_boxes(world)
     for path in world.paths.values():
         for loc in locations(world, path.name):
             x, y = loc.pose.x, loc.pose.y
@@ -150,13 +157,12 @@ def test_locations_in_free_space_with_landmarks_in_view(name):
 @pytest.mark.parametrize("name", sorted(PATHS))
 def test_route_clear_of_walls_and_start_faces_along_it(name):
     world = load(name)
-    keep = free_space(world, clearance=0.4)
     for path in world.paths.values():
         route = path.route
         for p, q in zip(route[:-1], route[1:], strict=True):
             for f in np.linspace(0, 1, 21):
                 point = p + f * (q - p)
-                assert keep(*point), f"{path.name} route at {point} is within 0.4 m of something"
+                assert free(world, *point, 0.4), f"{path.name} at {point}: within 0.4 m"
     first = world.path(sorted(PATHS[name])[0]).route
     direction = first[1] - first[0]
     assert abs(math.remainder(world.start.theta - math.atan2(direction[1], direction[0]),

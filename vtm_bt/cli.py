@@ -93,7 +93,7 @@ def teach_map(world_file: str | Path, path_name: str | None, embodiment_name: st
     from vtm_bt.mapping.teach import route_poses, teach
     from vtm_bt.progress import Progress
     from vtm_bt.vision.features import make_backend
-    from vtm_bt.world.free_space import clearance
+    from vtm_bt.world.free_space import free_space
     from vtm_bt.world.loader import load_world
 
     world = load_world(world_file)
@@ -102,7 +102,7 @@ def teach_map(world_file: str | Path, path_name: str | None, embodiment_name: st
     emb = lookup(embodiment, embodiment_name, "--embodiment")
     backend = lookup(lambda n: make_backend(n), features, "--features")
     margin = emb.robot.radius + 0.05
-    locations = training_locations(path, keep=lambda x, y: clearance(world, x, y) >= margin)
+    locations = training_locations(path, keep=free_space(world, margin))
     driver = SimDriver(world, emb.robot, seed=seed)
     stops = len(route_poses(path.route, 2 * emb.step))
     progress = Progress(stops + len(locations), f"teach {world.name}/{path.name}",

@@ -46,3 +46,21 @@ class Pose:
     def from_degrees(cls, x: float, y: float, heading_deg: float) -> Pose:
         """A pose from a file's [x, y, degrees]."""
         return cls(float(x), float(y), wrap_angle(math.radians(float(heading_deg))))
+
+
+def box_corners(center: np.ndarray, size: np.ndarray, angle: float) -> np.ndarray:
+    """The (4, 2) corners, counter-clockwise, of a box of ``size`` (its own x and y extents,
+    metres) centred at ``center`` and rotated by ``angle`` radians."""
+    half = np.asarray(size, dtype=float) / 2.0
+    local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * half
+    c, s = math.cos(angle), math.sin(angle)
+    return local @ np.array([[c, s], [-s, c]]) + np.asarray(center, dtype=float)
+
+
+def box_distance(point: np.ndarray, center: np.ndarray, size: np.ndarray, angle: float) -> float:
+    """Signed distance in metres from a point to a rotated box: negative inside it."""
+    c, s = math.cos(angle), math.sin(angle)
+    dx, dy = point[0] - center[0], point[1] - center[1]
+    local = np.abs([c * dx + s * dy, -s * dx + c * dy]) - np.asarray(size, dtype=float) / 2.0
+    outside = float(np.linalg.norm(np.maximum(local, 0.0)))
+    return outside if outside > 0.0 else float(np.max(local))

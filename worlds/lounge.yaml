@@ -19,86 +19,86 @@ walls:
   - points: [[0, 0], [9, 0], [9, 6], [0, 6], [0, 0]]
     texture: {kind: plain, shade: 205}
   # partial wall between living room and kitchen: lower part
-  - points: [[5, 0], [5, 1.8], [5.15, 1.8], [5.15, 0]]
+  - points: [[5, 0], [5, 1.5], [5.15, 1.5], [5.15, 0]]
     texture: {kind: plain, shade: 205}
   # upper part
   - points: [[5, 6], [5, 4.6], [5.15, 4.6], [5.15, 6]]
     texture: {kind: plain, shade: 205}
 landmarks:
-  # living room: sofa facing the TV
+  # living room: sofa and coffee table facing the TV
   - name: sofa
-    box: {center: [2.4, 4], size: [2, 0.9], angle: 0}
+    box: {center: [2, 5.45], size: [2, 0.9], angle: 0}
     height: 0.8
     texture: {kind: procedural, seed: 401}
   - name: coffee_table
-    box: {center: [2.4, 4.95], size: [1, 0.5], angle: 0}
+    box: {center: [2, 4.4], size: [1, 0.55], angle: 0}
     height: 0.45
     texture: {kind: procedural, seed: 402}
-  - name: tv_stand
-    box: {center: [2.4, 5.7], size: [1.5, 0.45], angle: 0}
-    height: 0.5
-    texture: {kind: procedural, seed: 403}
   - name: tv
-    segment: [[1.8, 5.99], [3, 5.99]]
-    bottom: 0.55
-    top: 1.25
-    texture: {kind: procedural, seed: 404}
+    segment: [[1.4, 0.01], [2.6, 0.01]]
+    bottom: 0.45
+    top: 1.15
+    texture: {kind: procedural, seed: 403}
   - name: armchair
     box: {center: [0.7, 1], size: [0.8, 0.8], angle: 0}
     height: 0.75
-    texture: {kind: procedural, seed: 405}
+    texture: {kind: procedural, seed: 404}
   - name: bookshelf
-    box: {center: [1.9, 0.25], size: [1.2, 0.35], angle: 0}
+    box: {center: [0.25, 4.3], size: [0.35, 1.2], angle: 0}
     height: 1
-    texture: {kind: procedural, seed: 406}
+    texture: {kind: procedural, seed: 405}
   - name: side_table
     box: {center: [2.6, 1.8], size: [0.5, 0.5], angle: 0}
     height: 0.6
-    texture: {kind: procedural, seed: 407}
+    texture: {kind: procedural, seed: 406}
   - name: plant_living
     box: {center: [4.6, 5.6], size: [0.45, 0.45], angle: 0}
     height: 1
-    texture: {kind: procedural, seed: 408}
+    texture: {kind: procedural, seed: 407}
   - name: plant_corner
     box: {center: [4.55, 0.4], size: [0.45, 0.45], angle: 0}
     height: 0.9
-    texture: {kind: procedural, seed: 409}
+    texture: {kind: procedural, seed: 408}
   - name: drinks_cabinet
     box: {center: [4.3, 4.2], size: [0.6, 0.45], angle: 0}
     height: 0.9
-    texture: {kind: procedural, seed: 410}
+    texture: {kind: procedural, seed: 409}
   - name: painting_sea
-    segment: [[3.4, 5.99], [4.4, 5.99]]
+    segment: [[0.01, 2.6], [0.01, 1.6]]
     bottom: 0.7
     top: 1.5
-    texture: {kind: procedural, seed: 411}
+    texture: {kind: procedural, seed: 410}
   - name: photo
-    segment: [[0.4, 5.99], [1, 5.99]]
+    segment: [[3.2, 5.99], [3.8, 5.99]]
     bottom: 0.6
     top: 1.2
-    texture: {kind: procedural, seed: 412}
+    texture: {kind: procedural, seed: 411}
   - name: painting_city
-    segment: [[0.01, 3.6], [0.01, 2.6]]
+    segment: [[4.99, 5.7], [4.99, 4.7]]
     bottom: 0.4
     top: 1.3
-    texture: {kind: procedural, seed: 413}
+    texture: {kind: procedural, seed: 412}
   - name: poster_film
     segment: [[4.3, 0.01], [3.5, 0.01]]
     bottom: 0.3
     top: 1.1
-    texture: {kind: procedural, seed: 414}
+    texture: {kind: procedural, seed: 413}
   - name: map_world
     segment: [[4.99, 1.5], [4.99, 0.3]]
     bottom: 0.5
     top: 1.6
-    texture: {kind: procedural, seed: 415}
+    texture: {kind: procedural, seed: 414}
   # kitchen
   - name: counter
-    box: {center: [8.68, 2.5], size: [0.6, 3], angle: 0}
+    box: {center: [8.68, 2.95], size: [0.6, 1.3], angle: 0}
+    height: 0.9
+    texture: {kind: procedural, seed: 415}
+  - name: stove
+    box: {center: [8.68, 1.65], size: [0.6, 1.3], angle: 0}
     height: 0.9
     texture: {kind: procedural, seed: 416}
   - name: cabinets
-    segment: [[8.99, 3.6], [8.99, 1.4]]
+    segment: [[8.99, 3.4], [8.99, 1.2]]
     bottom: 1
     top: 1.6
     texture: {kind: procedural, seed: 417}
@@ -107,7 +107,7 @@ landmarks:
     height: 1
     texture: {kind: procedural, seed: 418}
   - name: dining_table
-    box: {center: [6.6, 0.9], size: [1.2, 0.8], angle: 0}
+    box: {center: [7.6, 0.75], size: [1, 0.7], angle: 0}
     height: 0.75
     texture: {kind: procedural, seed: 419}
   - name: plant_kitchen
@@ -115,25 +115,30 @@ landmarks:
     height: 0.9
     texture: {kind: procedural, seed: 420}
   - name: calendar
-    segment: [[7.9, 0.01], [7.3, 0.01]]
+    segment: [[8.9, 0.01], [8.3, 0.01]]
     bottom: 0.4
     top: 1.1
     texture: {kind: procedural, seed: 421}
+  - name: kitchen_clock
+    segment: [[6.75, 0.01], [6.2, 0.01]]
+    bottom: 0.5
+    top: 1.2
+    texture: {kind: procedural, seed: 422}
   - name: menu_board
     segment: [[6, 5.99], [7, 5.99]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 422}
+    texture: {kind: procedural, seed: 423}
   - name: kitchen_window
     segment: [[7.3, 5.99], [8.1, 5.99]]
     bottom: 0.8
     top: 1.6
-    texture: {kind: procedural, seed: 423}
+    texture: {kind: procedural, seed: 424}
   - name: recipe_poster
     segment: [[5.16, 0.4], [5.16, 1.4]]
     bottom: 0.3
     top: 1.1
-    texture: {kind: procedural, seed: 424}
+    texture: {kind: procedural, seed: 425}
 obstacles:
   # the white shelf of the thesis' failed runs: plain, 0.58 m left of the route after the bend
   - box: {center: [5.335, 3.37], size: [0.9, 0.35], angle: -26.57}
@@ -148,6 +153,6 @@ start: [1.4, 3, 0]
 paths:
   kitchen:
     route: [[1.4, 3.0], [4.4, 3.0], [5.6, 2.4], [7.4, 2.4]]
-    field: {spacing: 0.32, width: 0.32, lookahead: 0.6}
+    field: {spacing: 0.32, width: 0.45, lookahead: 0.6}
     target: {center: [7.4, 2.4], radius: 0.55}
     starts: {center: [1.4, 3.0], radius: 0.5}

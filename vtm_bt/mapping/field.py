@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vtm_bt.geometry import Pose, wrap_angle
-from vtm_bt.world.spec import PathSpec, WorldSpec
+from vtm_bt.world.spec import PathSpec
 
 _EPS = 1e-9
 
@@ -59,8 +59,8 @@ def training_locations(path: PathSpec,
     Args:
         path: the path to teach.
         keep: optional filter on field candidates, called with (x, y) in metres; a candidate is
-            kept when it returns True. Pass e.g. ``free_space(world)`` so that no location lies
-            in or next to a wall or an obstacle.
+            kept when it returns True. Pass e.g. ``lambda x, y: clearance(world, x, y) >= 0.2``
+            (vtm_bt.world.free_space) so that no location lies next to a wall or an obstacle.
 
     Returns:
         The locations, indexed 0..N-1.
@@ -77,59 +77,6 @@ def training_locations(path: PathSpec,
         raise ValueError(f"path {path.name!r} has neither locations nor a field")
     return [TrainingLocation(i, pose, path.target.contains(pose.x, pose.y))
             for i, pose in enumerate(poses)]
-
-
-def free_space(world: WorldSpec, clearance: float = 0.2) -> Callable[[float, float], bool]:
-    """A ``keep`` filter: True where a point is inside the world and at least ``clearance``
-    metres from every wall segment, landmark box and static obstacle (moving ones are ignored).
-
-    Args:
-        world: the world the path lives in.
-        clearance: the smallest allowed distance in metres.
-    """
-    segments = _world_segments(world)
-    boxes = [(lm.center, lm.size, lm.angle) for lm in world.landmarks if lm.kind == "box"]
-    boxes += [(ob.center, ob.size, ob.angle) for ob in world.obstacles
-              if ob.kind == "box" and not ob.moving]
-    circles = [(ob.center, ob.radius) for ob in world.obstacles
-               if ob.kind == "circle" and not ob.moving]
-    width, height = world.size
-
-    def keep(x: float, y: float) -> bool:
-        if not (clearance <= x <= width - clearance and clearance <= y <= height - clearance):
-            return False
-        point = np.array([x, y])
-        if len(segments) and float(np.min(point_segment_distances(point, segments))) < clearance:
-            return False
-        if any(box_distance(point, c, s, a) < clearance for c, s, a in boxes):
-            return False
-        return all(math.hypot(x - c[0], y - c[1]) - r >= clearance for c, r in circles)
-
-    return keep
-
-
-def point_segment_distances(point: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Distances in metres from a point (2,) to each segment of a (K, 2, 2) array."""
-    a, b = segments[:, 0], segments[:, 1]
-    ab = b - a
-    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), _EPS)
-    t = np.clip(np.einsum("ij,ij->i", point - a, ab) / length2, 0.0, 1.0)
-    return np.linalg.norm(a + t[:, None] * ab - point, axis=1)
-
-
-def box_distance(point: np.ndarray, center: np.ndarray, size: np.ndarray, angle: float) -> float:
-    """Distance in metres from a point to a rotated rectangle; negative inside it."""
-    c, s = math.cos(angle), math.sin(angle)
-    dx, dy = point[0] - center[0], point[1] - center[1]
-    local = np.abs([c * dx + s * dy, -s * dx + c * dy]) - np.asarray(size) / 2.0
-    outside = float(np.linalg.norm(np.maximum(local, 0.0)))
-    return outside if outside > 0.0 else float(np.max(local))
-
-
-def _world_segments(world: WorldSpec) -> np.ndarray:
-    """Every wall polyline's segments as a (K, 2, 2) array."""
-    parts = [np.stack([w.points[:-1], w.points[1:]], axis=1) for w in world.walls]
-    return np.concatenate(parts) if parts else np.zeros((0, 2, 2))
 
 
 class _Route:

@@ -27,7 +27,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.embodiment.robots import CameraMount
-from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.geometry import Pose, box_corners, wrap_angle
 from vtm_bt.world.spec import Obstacle, Texture, WorldSpec
 from vtm_bt.world.textures import MAX_LONG_PX, texture_image
 
@@ -118,21 +118,36 @@ class _Surfaces:
         return cls(pts[:-1], d, np.full(n, bottom), np.full(n, top), np.full(n, tex),
                    np.full(n, shade), u0, full, np.full(n, closed_faces))
 
+    def take(self, keep: np.ndarray) -> _Surfaces:
+        return _Surfaces(*(getattr(self, f)[keep] for f in _SURFACE_FIELDS))
+
     @classmethod
     def concat(cls, parts: Sequence[_Surfaces]) -> _Surfaces:
         if not parts:
             return cls.empty()
-        return cls(*(np.concatenate([getattr(p, f) for p in parts])
-                     for f in ("p0", "d", "bottom", "top", "tex", "shade", "u0", "length",
-                               "cull")))
+        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in _SURFACE_FIELDS))
+
+    def in_view(self, origin: np.ndarray, yaw: float, half_fov: float) -> _Surfaces:
+        """The segments that may cross the horizontal field of view (those with both ends
+        outside the same edge of the view wedge cannot)."""
+        rel0, rel1 = self.p0 - origin, self.p0 + self.d - origin
+        keep = np.ones(len(rel0), dtype=bool)
+        for side in (1.0, -1.0):  # left edge, right edge
+            a = yaw + side * half_fov
+            edge = np.array([math.cos(a), math.sin(a)])
+            out0 = side * (edge[0] * rel0[:, 1] - edge[1] * rel0[:, 0]) > 0
+            out1 = side * (edge[0] * rel1[:, 1] - edge[1] * rel1[:, 0]) > 0
+            keep &= ~(out0 & out1)
+        return self.take(keep)
+
+
+_SURFACE_FIELDS = ("p0", "d", "bottom", "top", "tex", "shade", "u0", "length", "cull")
 
 
 def _box_outline(center: np.ndarray, size: np.ndarray, angle: float) -> np.ndarray:
     """Closed counter-clockwise corner polyline (5, 2) of a box, metres."""
-    half = np.asarray(size, dtype=float) / 2.0
-    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]) * half
-    c, s = math.cos(angle), math.sin(angle)
-    return corners @ np.array([[c, s], [-s, c]]) + np.asarray(center, dtype=float)
+    corners = box_corners(center, size, angle)
+    return np.vstack([corners, corners[:1]])
 
 
 def _obstacle_parts(obstacles: Sequence[Obstacle]) -> tuple[_Surfaces, np.ndarray]:
@@ -149,7 +164,7 @@ class _Atlas:
     """All textures with their u/v mip levels in one flat uint8 array, lighting applied.
 
     Level (lu, lv) of texture i is stored column-major with one padding texel above and below
-    each column, so a clamped-free v lookup at the edges stays inside the texture. Entries
+    each column, so a v lookup that rounds past either edge stays inside the texture. Entries
     0..255 of the atlas are the plain shades (the palette).
     """
 
@@ -266,10 +281,13 @@ class Renderer:
         rays = np.stack([np.cos(view.yaw + offsets), np.sin(view.yaw + offsets)], axis=1)
         origin = np.array([view.x, view.y])
 
-        wall = _hits(origin, rays, self._walls, np.zeros((0, 5))).nearest(1)
+        half_fov = abs(float(offsets[0])) + 1e-6
+        walls = self._walls.in_view(origin, view.yaw, half_fov)
+        wall = _hits(origin, rays, walls, np.zeros((0, 5))).nearest(1)
         mover_boxes, mover_circles = _obstacle_parts(movers)
-        hits = _hits(origin, rays, _Surfaces.concat([self._partial, mover_boxes]),
-                     np.concatenate([self._circles, mover_circles]))
+        partial = _Surfaces.concat([self._partial, mover_boxes]).in_view(origin, view.yaw,
+                                                                          half_fov)
+        hits = _hits(origin, rays, partial, np.concatenate([self._circles, mover_circles]))
         hits.t[hits.t > wall.t + 1e-6] = np.inf  # hidden behind the nearest wall
         layers = _Layers.concat([hits.nearest(LAYERS), wall])  # nearest first, wall last
 
@@ -389,8 +407,10 @@ class _Hits:
 
     def nearest(self, count: int) -> _Layers:
         """The ``count`` nearest hits of every column, nearest first."""
-        count = min(count, self.t.shape[1])
-        k = np.argpartition(self.t, count - 1, axis=1)[:, :count]
+        if count < self.t.shape[1]:
+            k = np.argpartition(self.t, count - 1, axis=1)[:, :count]
+        else:
+            k = np.broadcast_to(np.arange(self.t.shape[1]), self.t.shape)
         k = np.take_along_axis(k, np.argsort(np.take_along_axis(self.t, k, axis=1), axis=1),
                                axis=1)
         cols = np.arange(len(k))[:, None]

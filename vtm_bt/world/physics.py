@@ -16,7 +16,7 @@ import numpy as np
 import pymunk
 
 from vtm_bt.embodiment.robots import RobotSpec
-from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.geometry import Pose, box_corners, wrap_angle
 from vtm_bt.world.spec import Obstacle, WorldSpec
 
 WALL_RADIUS = 0.01  # metres: half the thickness of a wall segment
@@ -29,15 +29,6 @@ ROBOT_CATEGORY = 0b1
 ROBOT_COLLISION_TYPE = 1
 SENSOR_FILTER = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ ROBOT_CATEGORY)
 """Query filter for range sensors: everything physical except the robot itself."""
-
-
-def box_corners(center: np.ndarray, size: np.ndarray, angle: float) -> np.ndarray:
-    """The (4, 2) corners, counter-clockwise, of a box of ``size`` (own x, y extents, metres)
-    centred at ``center`` and rotated by ``angle`` radians."""
-    half = np.asarray(size, dtype=float) / 2.0
-    local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * half
-    c, s = math.cos(angle), math.sin(angle)
-    return local @ np.array([[c, s], [-s, c]]) + np.asarray(center, dtype=float)
 
 
 def _obstacle_shape(body: pymunk.Body, obstacle: Obstacle, at_origin: bool) -> pymunk.Shape:

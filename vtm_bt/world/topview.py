@@ -16,11 +16,13 @@ from collections.abc import Callable, Sequence
 import cv2
 import numpy as np
 
-from vtm_bt.geometry import Pose
-from vtm_bt.mapping.field import free_space, training_locations
+from vtm_bt.geometry import Pose, box_corners
+from vtm_bt.mapping.field import training_locations
+from vtm_bt.world.free_space import free_space
 from vtm_bt.world.spec import Landmark, Obstacle, PathSpec, WorldSpec
 
 MARGIN_PX = 48
+MIN_CLEARANCE = 0.2  # metres: field locations closer than this to something solid are not drawn
 Color = tuple[int, int, int]  # B, G, R
 
 BACKGROUND: Color = (255, 255, 255)
@@ -30,7 +32,7 @@ OBSTACLE: Color = (150, 150, 150)
 MOVING: Color = (60, 60, 200)
 ROUTE: Color = (200, 140, 30)
 LOCATION: Color = (40, 150, 40)
-TARGET_LOCATION: Color = (30, 30, 220)
+TARGET_LOCATION: Color = (190, 40, 200)
 TARGET: Color = (30, 30, 220)
 STARTS: Color = (200, 120, 0)
 TEXT: Color = (20, 20, 20)
@@ -113,7 +115,7 @@ class TopViewCanvas:
     def draw_box(self, center: np.ndarray, size: np.ndarray, angle: float, color: Color,
                  thickness: int = -1) -> None:
         """A rotated rectangle (centre and size in metres, angle in radians); -1 fills it."""
-        pts = self.to_px(_box_corners(center, size, angle))
+        pts = self.to_px(box_corners(center, size, angle))
         if thickness < 0:
             cv2.fillPoly(self.image, [pts], color, cv2.LINE_AA)
         else:
@@ -142,7 +144,7 @@ def draw_top_view(world: WorldSpec, path: str | None = None, px_per_m: float = 8
     for landmark in world.landmarks:
         _draw_landmark(canvas, landmark)
     paths = [world.path(path)] if path is not None else list(world.paths.values())
-    keep = free_space(world)
+    keep = free_space(world, MIN_CLEARANCE)
     for spec in paths:
         _draw_path(canvas, spec, keep)
     canvas.draw_pose(world.start, STARTS, length=0.35, thickness=2)
@@ -174,14 +176,6 @@ def landmark_color(landmark: Landmark) -> Color:
     hsv = np.array([[[hue, 200, 210]]], dtype=np.uint8)
     b, g, r = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0, 0]
     return int(b), int(g), int(r)
-
-
-def _box_corners(center: np.ndarray, size: np.ndarray, angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    half = np.asarray(size, dtype=float) / 2.0
-    local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half
-    rot = np.array([[c, -s], [s, c]])
-    return local @ rot.T + np.asarray(center, dtype=float)
 
 
 def _draw_grid(canvas: TopViewCanvas) -> None:
