@@ -17,6 +17,7 @@ from pathlib import Path
 from vtm_bt.errors import InputError, VtmError
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
+from vtm_bt.jobs import lookup, run_tree, teach_map
 
 SHIPPED = Path(__file__).resolve().parent.parent
 """The checkout holding worlds/ and trees/ (the package is installed in place, pip -e)."""
@@ -36,14 +37,6 @@ def parse_floats(text: str, n: tuple[int, ...], what: str, option: str) -> list[
 def parse_pose(text: str, option: str) -> Pose:
     x, y, deg = parse_floats(text, (3,), "X,Y,DEG (metres, metres, degrees)", option)
     return Pose.from_degrees(x, y, deg)
-
-
-def lookup(mapping_fn, name: str, option: str):  # noqa: ANN001, ANN201 - tiny adapter
-    """Call a name lookup that raises KeyError and turn it into an InputError."""
-    try:
-        return mapping_fn(name)
-    except KeyError as exc:
-        raise InputError(option, None, str(exc.args[0])) from None
 
 
 # -- world ------------------------------------------------------------------------------------
@@ -83,58 +76,14 @@ def cmd_world_view(args: argparse.Namespace) -> int:
 
 # -- teach ------------------------------------------------------------------------------------
 
-def teach_map(world_file: str | Path, path_name: str | None, embodiment_name: str,
-              features: str, output: str | Path, seed: int = 0, quiet: bool = False) -> Path:
-    """Teach ``path_name`` of the world with the simulated robot and write the map file."""
-    from vtm_bt.drivers.sim import SimDriver
-    from vtm_bt.embodiment.profiles import embodiment
-    from vtm_bt.mapping.field import training_locations
-    from vtm_bt.mapping.mapfile import save_map
-    from vtm_bt.mapping.teach import route_poses, teach
-    from vtm_bt.progress import Progress
-    from vtm_bt.vision.features import make_backend
-    from vtm_bt.world.free_space import free_space
-    from vtm_bt.world.loader import load_world
-
-    world = load_world(world_file)
-    path = lookup(world.path, path_name, "--path") if path_name else lookup(
-        lambda _: world.path(None), "", "--path")
-    emb = lookup(embodiment, embodiment_name, "--embodiment")
-    backend = lookup(lambda n: make_backend(n), features, "--features")
-    margin = emb.robot.radius + 0.05
-    locations = training_locations(path, keep=free_space(world, margin))
-    driver = SimDriver(world, emb.robot, seed=seed)
-    stops = len(route_poses(path.route, 2 * emb.step))
-    progress = Progress(stops + len(locations), f"teach {world.name}/{path.name}",
-                        stream=None if not quiet else _Null())
-    try:
-        taught = teach(driver, world=world.name, path=path.name, embodiment=emb.name,
-                       route=path.route, step=emb.step, views=emb.views, locations=locations,
-                       backend=backend, tick=progress.advance)
-    finally:
-        progress.close()
-        driver.close()
-    save_map(taught, output)
-    return Path(output)
-
-
-class _Null:
-    def isatty(self) -> bool:
-        return False
-
-    def write(self, _: str) -> None:
-        pass
-
-    def flush(self) -> None:
-        pass
-
-
 def cmd_teach(args: argparse.Namespace) -> int:
-    from vtm_bt.mapping.mapfile import load_map, map_summary
+    from vtm_bt.mapping.mapfile import map_summary
 
     started = time.monotonic()
-    out = teach_map(args.world, args.path, args.embodiment, args.features, args.output, args.seed)
-    info = map_summary(load_map(out))
+    taught = teach_map(args.world, args.path, args.embodiment, args.features, args.output,
+                       args.seed)
+    info = map_summary(taught)
+    out = args.output
     print(f"taught {info['world']}/{info['path']} with {info['embodiment']} "
           f"({info['features']['name']}): {info['models']} models, {info['locations']} locations "
           f"({info['targets']} targets) in {time.monotonic() - started:.1f} s -> {out}")
@@ -143,74 +92,55 @@ def cmd_teach(args: argparse.Namespace) -> int:
 
 # -- run --------------------------------------------------------------------------------------
 
-def run_tree(tree_file: str | Path, world_file: str | Path, map_file: str | Path, *,
-             embodiment_name: str | None = None, start: Pose | None = None, seed: int = 0,
-             max_steps: int = 200, report_file: str | Path | None = None,
-             plot_file: str | Path | None = None, trace_file: str | Path | None = None,
-             display: bool = False) -> dict:
-    """Run a tree file against a simulated world with a taught map; returns the report."""
-    from vtm_bt.drivers.sim import SimDriver
-    from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
-    from vtm_bt.mapping.mapfile import load_map
-    from vtm_bt.navigation import Navigation
-    from vtm_bt.plot import plot_run
-    from vtm_bt.report import build_report
-    from vtm_bt.runner import Session
-    from vtm_bt.trees.loader import load_tree
-    from vtm_bt.world.loader import load_world
-
-    world = load_world(world_file)
-    taught = load_map(map_file)
-    loaded = load_tree(tree_file, REGISTRIES, embodiment_name)
-    emb = lookup(embodiment, loaded.embodiment, "--embodiment")
-    path = lookup(world.path, taught.path, map_file)
-    start = start or world.start
-    driver = SimDriver(world, emb.robot, seed=seed, start=start)
-    navigation = Navigation.from_map(taught)
-    trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
-    wall = time.monotonic()
-    try:
-        session = Session(loaded, driver, navigation, trace=trace)
-        if display:
-            session.tree.add_post_tick_handler(_display_tick)
-        outcome = session.run(max_steps=max_steps)
-        report = build_report(outcome, driver, path, start, embodiment=emb.name, tree=tree_file,
-                              world=world_file, map_file=map_file, seed=seed,
-                              sim_time=driver.now(), wall_time=time.monotonic() - wall)
-    finally:
-        if trace:
-            trace.close()
-        driver.close()
-    if report_file:
-        Path(report_file).parent.mkdir(parents=True, exist_ok=True)
-        Path(report_file).write_text(json.dumps(report, indent=2) + "\n")
-    if plot_file:
-        write_image(plot_file, plot_run(world, path, taught, session.recorder))
-    return report
-
-
-def _display_tick(tree) -> None:  # noqa: ANN001 - py_trees.trees.BehaviourTree
-    import py_trees
-
-    print(py_trees.display.unicode_tree(tree.root, show_status=True))
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     from vtm_bt.report import result_line
 
-    world = args.world
-    if args.driver:
-        if not args.driver.startswith("sim:"):
-            raise InputError("--driver", None, f"a sim:WORLD driver URL (naoqi:// and arcos:// "
-                                               f"drivers are not available yet), got "
-                                               f"{args.driver!r}")
+    world, driver = args.world, None
+    if args.driver and args.driver.startswith("sim:"):
         world = args.driver[len("sim:"):]
-    report = run_tree(args.tree, world, args.map, embodiment_name=args.embodiment,
+    elif args.driver:
+        from vtm_bt.drivers.connect import open_driver
+        from vtm_bt.embodiment.profiles import embodiment
+        from vtm_bt.trees.loader import read_embodiment
+
+        name = args.embodiment or read_embodiment(args.tree)
+        robot = lookup(embodiment, name, "--embodiment").robot
+        driver = open_driver(args.driver, robot, args.camera or [])
+    report = run_tree(args.tree, world, args.map, driver=driver,
+                      embodiment_name=args.embodiment,
                       start=parse_pose(args.start, "--start") if args.start else None,
                       seed=args.seed, max_steps=args.max_steps, report_file=args.report,
                       plot_file=args.plot, trace_file=args.trace, display=args.display)
     print(result_line(report))
     return 0 if report["reached"] else 1
+
+
+# -- serve ------------------------------------------------------------------------------------
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    from vtm_bt.world.loader import load_world
+
+    world = load_world(args.world)
+    if args.robot == "nao":
+        from vtm_bt.serve.naoqi_server import NaoqiServer
+
+        server = NaoqiServer(world, args.listen or "tcp://127.0.0.1:9559", seed=args.seed,
+                             speed=args.speed)
+    else:
+        from vtm_bt.serve.arcos_server import ArcosServer
+
+        server = ArcosServer(world, args.listen or "127.0.0.1:8101", seed=args.seed,
+                             speed=args.speed)
+    server.start()
+    print(f"serving {world.name} as a {args.robot} on {server.url}"
+          + "".join(f"\n  camera: {u}" for u in getattr(server, "camera_urls", [])), flush=True)
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.close()
+    return 0
 
 
 # -- map --------------------------------------------------------------------------------------
@@ -286,7 +216,17 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--plot")
     r.add_argument("--trace")
     r.add_argument("--display", action="store_true")
+    r.add_argument("--camera", action="append", help="a Pioneer camera (OpenCV capture source)")
     r.set_defaults(func=cmd_run)
+
+    sv = sub.add_parser("serve", help="serve the simulator as a robot (NAOqi or ARCOS)")
+    sv.add_argument("robot", choices=["nao", "pioneer"])
+    sv.add_argument("world")
+    sv.add_argument("--listen")
+    sv.add_argument("--seed", type=int, default=0)
+    sv.add_argument("--speed", type=float, default=1.0,
+                    help="simulated seconds per wall second")
+    sv.set_defaults(func=cmd_serve)
 
     d = sub.add_parser("debug", help="step a tree tick by tick in the terminal")
     d.add_argument("tree")

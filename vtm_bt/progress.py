@@ -10,14 +10,16 @@ from typing import TextIO
 class Progress:
     """``Progress(total, label)``; call ``advance()`` per item and ``close()`` at the end.
 
-    Draws to ``stream`` (stderr) only when it is a terminal, at most 10 times a second.
+    Draws to ``stream`` (stderr) only when it is a terminal (or ``enabled`` says so), at most
+    10 times a second.
     """
 
-    def __init__(self, total: int, label: str, stream: TextIO | None = None) -> None:
+    def __init__(self, total: int, label: str, stream: TextIO | None = None,
+                 enabled: bool | None = None) -> None:
         self.total = max(total, 1)
         self.label = label
         self.stream = stream or sys.stderr
-        self.enabled = self.stream.isatty()
+        self.enabled = self.stream.isatty() if enabled is None else enabled
         self.done = 0
         self._start = time.monotonic()
         self._drawn = 0.0

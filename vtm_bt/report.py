@@ -6,10 +6,13 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vtm_bt.drivers.base import Driver, GroundTruth
 from vtm_bt.geometry import Pose
+from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.runner import Outcome
-from vtm_bt.world.spec import PathSpec
+from vtm_bt.world.spec import Circle, PathSpec
 
 
 def route_length(path: PathSpec) -> float:
@@ -18,17 +21,30 @@ def route_length(path: PathSpec) -> float:
     return float(sum(math.hypot(*v) for v in d))
 
 
-def build_report(outcome: Outcome, driver: Driver, path: PathSpec, start: Pose, *,
-                 embodiment: str, tree: str | Path, world: str | Path, map_file: str | Path,
-                 seed: int, sim_time: float, wall_time: float) -> dict[str, Any]:
+def target_circle(path: PathSpec | None, taught: TaughtMap) -> Circle:
+    """The path's target circle, or (without the world) the circle around the map's target
+    locations."""
+    if path is not None:
+        return path.target
+    xy = np.array([[loc.pose.x, loc.pose.y] for loc in taught.targets])
+    center = xy.mean(axis=0)
+    return Circle(center, float(np.max(np.hypot(*(xy - center).T))) if len(xy) else 0.0)
+
+
+def build_report(outcome: Outcome, driver: Driver, path: PathSpec | None, taught: TaughtMap,
+                 start: Pose, *, embodiment: str, tree: str | Path, world: str | Path,
+                 map_file: str | Path, seed: int, sim_time: float,
+                 wall_time: float) -> dict[str, Any]:
     """Everything FORMATS.md asks of a report. ``reached`` needs the tree to have stopped and,
-    where the true pose is known (simulator), that pose inside the target circle."""
+    where the true pose is known (simulator), that pose inside the target circle; elsewhere
+    distances are from odometry."""
     final = driver.true_pose() if isinstance(driver, GroundTruth) else driver.odometry()
-    distance = math.hypot(final.x - path.target.center[0], final.y - path.target.center[1])
-    inside = distance <= path.target.radius if isinstance(driver, GroundTruth) else True
+    target = target_circle(path, taught)
+    distance = math.hypot(final.x - target.center[0], final.y - target.center[1])
+    inside = distance <= target.radius if isinstance(driver, GroundTruth) else True
     failure = outcome.failure
     if failure is None and outcome.stopped and not inside:
-        failure = f"stopped {distance - path.target.radius:.2f} m outside the target circle"
+        failure = f"stopped {distance - target.radius:.2f} m outside the target circle"
     if failure is None and not outcome.stopped:
         failure = "did not stop"
     return {
@@ -42,7 +58,7 @@ def build_report(outcome: Outcome, driver: Driver, path: PathSpec, start: Pose, 
         "start_pose": start.to_file(),
         "final_pose": final.to_file(),
         "distance_to_target": round(distance, 3),
-        "path_length": round(route_length(path), 3),
+        "path_length": round(route_length(path), 3) if path is not None else None,
         "embodiment": embodiment,
         "tree": str(tree),
         "world": str(world),

@@ -11,11 +11,9 @@ A tree file names leaves (``LookAround``, ``StepForward``...); the embodiment bi
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import partial
-
-import py_trees
 
 from behaviours import (
     AtTarget,
@@ -30,9 +28,7 @@ from behaviours import (
 )
 from behaviours.perception import scan_views
 from vtm_bt.embodiment.robots import NAO, PIONEER, RobotSpec
-
-LeafFactory = Callable[..., py_trees.behaviour.Behaviour]
-Registry = Mapping[str, LeafFactory]
+from vtm_bt.trees.loader import LeafFactory, Registry
 
 
 @dataclass(frozen=True)

@@ -91,6 +91,15 @@ def load_tree(path: str | Path, registries: Mapping[str, Registry],
     return _build(spec, registries, embodiment, path.parent, (path.resolve(),), path)
 
 
+def read_embodiment(path: str | Path) -> str | None:
+    """The ``embodiment:`` a tree file names (None when it names none), without building it.
+
+    Raises:
+        InputError: as :func:`load_tree` for a file that cannot be read or parsed.
+    """
+    return _read(Path(path), Path(path)).embodiment
+
+
 def build_tree(doc: Mapping[str, Any], registries: Mapping[str, Registry],
                embodiment: str | None = None, source: str = "<dict>",
                base_dir: Path | None = None) -> LoadedTree:

@@ -1,0 +1,138 @@
+"""The two jobs every front end runs: teach a path in simulation, run a tree against a world.
+
+Used by the command line, the demo, the experiments and the tests; plain functions that take
+file names (or already loaded specs) and return what they made.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import py_trees
+
+from vtm_bt.drivers.base import Driver
+from vtm_bt.drivers.sim import SimDriver
+from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
+from vtm_bt.errors import InputError
+from vtm_bt.geometry import Pose
+from vtm_bt.images import write_image
+from vtm_bt.mapping.field import training_locations
+from vtm_bt.mapping.mapfile import load_map, save_map
+from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.mapping.teach import route_poses, teach
+from vtm_bt.navigation import Navigation
+from vtm_bt.plot import plot_run
+from vtm_bt.progress import Progress
+from vtm_bt.report import build_report
+from vtm_bt.runner import Session
+from vtm_bt.trees.loader import load_tree
+from vtm_bt.vision.features import make_backend
+from vtm_bt.world.free_space import free_space
+from vtm_bt.world.loader import load_world
+from vtm_bt.world.spec import WorldSpec
+
+
+def lookup(fn: Callable[[Any], Any], name: Any, option: str) -> Any:
+    """Call a lookup that raises KeyError and turn the error into an InputError."""
+    try:
+        return fn(name)
+    except KeyError as exc:
+        raise InputError(option, None, str(exc.args[0])) from None
+
+
+def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
+              embodiment_name: str, features: str, output: str | Path | None, seed: int = 0,
+              quiet: bool = False) -> TaughtMap:
+    """Teach a path of the world with the simulated robot; write the map file if ``output``.
+
+    Training locations closer than the robot's radius + 5 cm to anything solid are dropped.
+    """
+    world = world_file if isinstance(world_file, WorldSpec) else load_world(world_file)
+    path = lookup(world.path, path_name, "--path")
+    emb = lookup(embodiment, embodiment_name, "--embodiment")
+    backend = make_backend(features)
+    locations = training_locations(path, keep=free_space(world, emb.robot.radius + 0.05))
+    driver = SimDriver(world, emb.robot, seed=seed)
+    stops = len(route_poses(path.route, 2 * emb.step))
+    progress = Progress(stops + len(locations), f"teach {world.name}/{path.name}",
+                        enabled=False if quiet else None)
+    try:
+        taught = teach(driver, world=world.name, path=path.name, embodiment=emb.name,
+                       route=path.route, step=emb.step, views=emb.views, locations=locations,
+                       backend=backend, tick=progress.advance)
+    finally:
+        progress.close()
+        driver.close()
+    if output is not None:
+        save_map(taught, output)
+    return taught
+
+
+def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
+             map_file: str | Path | TaughtMap, *, driver: Driver | None = None,
+             embodiment_name: str | None = None,
+             start: Pose | None = None, seed: int = 0, max_steps: int = 200,
+             report_file: str | Path | None = None, plot_file: str | Path | None = None,
+             trace_file: str | Path | None = None, display: bool = False,
+             driver_options: dict[str, Any] | None = None,
+             on_tick: Callable[[Session], None] | None = None) -> dict[str, Any]:
+    """Run a tree file against a simulated world with a taught map; returns the report.
+
+    Args:
+        world_file: the world (needed for the simulator; for a robot driver it only gives the
+            target circle of the report, and may be None).
+        driver: a robot driver (NAOqi, ARCOS); None runs the simulator on ``world_file``.
+        driver_options: extra SimDriver arguments (``lighting``, ``camera_noise``).
+        on_tick: called after every tick with the session (experiments use it to kidnap the
+            robot or change the world mid-run).
+    """
+    if world_file is None or isinstance(world_file, WorldSpec):
+        world = world_file
+    else:
+        world = load_world(world_file)
+    taught = map_file if isinstance(map_file, TaughtMap) else load_map(map_file)
+    loaded = load_tree(tree_file, REGISTRIES, embodiment_name)
+    emb = lookup(embodiment, loaded.embodiment, "--embodiment")
+    path = lookup(world.path, taught.path, "map path") if world is not None else None
+    if driver is None:
+        if world is None:
+            raise InputError("--world", None, "a world file to simulate (or a --driver URL)")
+        start = start or world.start
+        driver = SimDriver(world, emb.robot, seed=seed, start=start,
+                           **(driver_options or {}))
+    else:
+        start = driver.odometry()
+    navigation = Navigation.from_map(taught)
+    trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
+    wall = time.monotonic()
+    try:
+        session = Session(loaded, driver, navigation, trace=trace)
+        if display:
+            session.tree.add_post_tick_handler(_display_tick)
+        if on_tick:
+            session.tree.add_post_tick_handler(lambda _tree: on_tick(session))
+        outcome = session.run(max_steps=max_steps)
+        report = build_report(outcome, driver, path, taught, start, embodiment=emb.name,
+                              tree=tree_file,
+                              world=(world.source or world.name) if world else "-",
+                              map_file=map_file if not isinstance(map_file, TaughtMap) else "-",
+                              seed=seed, sim_time=driver.now(),
+                              wall_time=time.monotonic() - wall)
+    finally:
+        if trace:
+            trace.close()
+        driver.close()
+    if report_file:
+        Path(report_file).parent.mkdir(parents=True, exist_ok=True)
+        Path(report_file).write_text(json.dumps(report, indent=2) + "\n")
+    if plot_file and world is not None and path is not None:
+        write_image(plot_file, plot_run(world, path, taught, session.recorder))
+    return report
+
+
+def _display_tick(tree: py_trees.trees.BehaviourTree) -> None:
+    print(py_trees.display.unicode_tree(tree.root, show_status=True))
