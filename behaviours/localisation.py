@@ -17,7 +17,11 @@ class EstimateLocation(Leaf):
 
     With ``prune`` the candidates follow section 5.3.2 (all, then the L/4 nearest the last
     estimate, L/2 plus every target once a target is among them) and the next Detect matches
-    only the objects of the next candidates. After a failure the search space is reset.
+    only the objects of the next candidates. The chain is broken - the next search covers
+    every location - after a failure, when another leaf cleared /localisation/objects (an
+    evasion or an exploring turn moved the robot off its chain), and when the winner shares
+    fewer than ``min_coverage`` of the objects stored at it (the robot is not where the pruned
+    candidates are: kidnapped, or facing elsewhere).
 
     Args:
         prune: use the search-space pruning of section 5.3.2.
@@ -26,6 +30,8 @@ class EstimateLocation(Leaf):
         min_shared: objects a location must share with the detections to be considered.
         min_shared_fraction: a candidate must share at least this fraction of the objects that
             the best-sharing candidate shares.
+        min_coverage: fraction of the winner's stored objects that must be seen to keep the
+            pruned chain.
     """
 
     KEYS = {keys.DETECTIONS: Access.READ, keys.ESTIMATE: Access.WRITE,
@@ -33,13 +39,14 @@ class EstimateLocation(Leaf):
 
     def __init__(self, name: str = "EstimateLocation", prune: bool = True,
                  properties: list[str] | None = None, scale: str = "log", min_shared: int = 2,
-                 min_shared_fraction: float = 0.5) -> None:
+                 min_shared_fraction: float = 0.5, min_coverage: float = 0.3) -> None:
         super().__init__(name)
         self.prune = prune
         self.properties = tuple(properties or ("cov_x", "cov_y", "cov_xy"))
         self.scale = scale
         self.min_shared = min_shared
         self.min_shared_fraction = min_shared_fraction
+        self.min_coverage = min_coverage
 
     def setup(self, **kwargs: Any) -> None:
         self.nav: Navigation = resource(kwargs, "navigation", self)
@@ -47,6 +54,8 @@ class EstimateLocation(Leaf):
 
     def update(self) -> Status:
         search = self.nav.search
+        if self.read(keys.OBJECTS) is None:
+            self._last = None  # someone asked for a full search (or this is the first)
         candidates = search.candidates(self._last) if self.prune else None
         estimate = estimate_location(
             self.read(keys.DETECTIONS, []), self.nav.taught.locations, candidates,
@@ -58,12 +67,13 @@ class EstimateLocation(Leaf):
             self.bb.set(keys.OBJECTS, None)
             self.feedback_message = estimate.reason
             return Status.FAILURE
-        self._last = estimate
-        nxt = search.objects(search.candidates(estimate)) if self.prune else None
-        self.bb.set(keys.OBJECTS, nxt)
+        stored = len(self.nav.taught.locations[estimate.location].detections)
+        chained = self.prune and estimate.shared >= self.min_coverage * stored
+        self._last = estimate if chained else None
+        self.bb.set(keys.OBJECTS, search.objects(search.candidates(estimate)) if chained else None)
         target = ", target" if estimate.is_target else ""
         self.feedback_message = (f"location {estimate.location} (d={estimate.distance:.3f}, "
-                                 f"{estimate.shared} shared{target})")
+                                 f"{estimate.shared}/{stored} shared{target})")
         return Status.SUCCESS
 
 

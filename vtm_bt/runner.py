@@ -46,7 +46,7 @@ class Session:
     """
 
     def __init__(self, loaded: LoadedTree, driver: Driver, navigation: Navigation | None,
-                 tick_period: float = 0.05, trace: IO[str] | None = None) -> None:
+                 tick_period: float = 0.1, trace: IO[str] | None = None) -> None:
         Blackboard.clear()
         for key, value in loaded.blackboard.items():
             Blackboard.set(key, value)

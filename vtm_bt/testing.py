@@ -126,7 +126,7 @@ class TreeHarness:
                  taught: TaughtMap | str | Path | None = None, embodiment_name: str | None = None,
                  start: Pose | None = None, seed: int = 0,
                  registries: Mapping[str, Registry] | None = None,
-                 tick_period: float = 0.05) -> None:
+                 tick_period: float = 0.1) -> None:
         self.world = world if isinstance(world, WorldSpec) else load_world(world)
         registries = registries or REGISTRIES
         if isinstance(tree, Mapping):

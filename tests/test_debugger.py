@@ -1,0 +1,72 @@
+"""``vtm-bt debug``: the Debugger's command loop driven with scripted input."""
+
+from __future__ import annotations
+
+import io
+import re
+from pathlib import Path
+
+import cv2
+import pytest
+
+from vtm_bt.debugger import Debugger
+
+NAO_NAVIGATE = Path(__file__).resolve().parents[1] / "trees" / "nao_navigate.yaml"
+
+
+def session(harness, small_map, script: str) -> tuple[Debugger, str]:
+    debugger = Debugger(harness(NAO_NAVIGATE, taught=small_map))
+    out = io.StringIO()
+    assert debugger.repl(io.StringIO(script), out) == 0
+    return debugger, out.getvalue()
+
+
+def test_step_break_continue_view_quit(harness, small_map, tmp_path) -> None:
+    view = tmp_path / "x.png"
+    debugger, text = session(harness, small_map, f"s\nb Detect\nc\nv {view}\nq\n")
+    h = debugger.h
+    # s: one tick, the tree with statuses: LookAround running ([*]), Explore not ticked ([-])
+    first = text.split("(vtm-bt) ")[1]
+    assert first.startswith("--- tick ")
+    assert re.search(r"Navigate \[\*\]", first) and re.search(r"LookAround \[\*\]", first)
+    assert re.search(r"AtTarget \[[x✕]\]", first) and re.search(r"Explore \[-\]", first)
+    # b Detect, c: ticks until Detect ran - in the tick LookAround succeeded (151 ticks of
+    # head scan, see test_leaves.py)
+    assert "breakpoints: [('Detect', None)]" in text
+    assert "break: Navigate/Visual step/Detect is RUNNING" in text
+    assert h.status("Navigate/Visual step/Detect").value == "RUNNING"
+    assert h.session.tree.count == 151
+    # v FILE: the current camera view is saved
+    assert f"saved {view}" in text
+    assert cv2.imread(str(view), cv2.IMREAD_UNCHANGED).shape[:2] == (480, 640)
+    # q: the robot is stopped
+    assert text.rstrip().endswith("stopped.")
+    assert h.driver.calls[-1] == "stop" and not h.driver.sim.busy()
+
+
+@pytest.mark.xfail(strict=True, reason="bug: Session.__init__ calls Blackboard.clear() after "
+                   "the leaves registered their keys, wiping py_trees' key metadata, so "
+                   "'bb' (display.unicode_blackboard) shows no keys at all")
+def test_bb_prints_the_blackboard(harness, small_map) -> None:
+    _, text = session(harness, small_map, "s\nbb\nq\n")
+    board = text.split("Blackboard Data", 1)[1]
+    assert "/nav/steps" in board and "/perception/frames" in board
+
+
+def test_break_on_status_and_bad_commands(harness, small_map) -> None:
+    debugger, text = session(harness, small_map,
+                             "b Detekt\nb Detect:DONE\nb FAILURE\nb LookAround:SUCCESS\nc\n")
+    # An unknown node or status is reported and the loop goes on.
+    assert "0 nodes named 'Detekt'" in text
+    assert "unknown status 'DONE'" in text
+    # The first breakpoint to hit: LookAround ended SUCCESS (the root never failed before).
+    assert "break: Navigate/Visual step/LookAround is SUCCESS" in text
+    assert debugger.h.session.tree.count == 151
+    # End of input without q: the robot is stopped too.
+    assert debugger.h.driver.calls[-1] == "stop"
+
+
+def test_continue_n_ticks(harness, small_map) -> None:
+    debugger, text = session(harness, small_map, "c 5\nt\nq\n")
+    assert debugger.h.session.tree.count == 5
+    assert "LookAround [*]" in text.split("(vtm-bt) ")[2]  # the tree after `t`

@@ -1,0 +1,206 @@
+"""Experiment framework: baselines, world changes, start sampling, the job runner, and a
+``--quick`` smoke test of every ``vtm-bt experiment`` into tmp_path."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+import pytest
+
+from vtm_bt.experiments.baselines import (
+    BowIndex,
+    BowVocabulary,
+    bearnav_turn,
+    horizontal_shifts,
+    most_matches,
+)
+from vtm_bt.experiments.cli import NAMES, add_experiment_parser
+from vtm_bt.experiments.common import resolve_world, route_heading, sample_starts
+from vtm_bt.experiments.navigation import kidnap_pose, running_limits
+from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.studies import add_people, occlude
+from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.mapping.model import Location
+from vtm_bt.vision.detection import Detection
+from vtm_bt.world.free_space import clearance
+from vtm_bt.world.loader import load_world
+
+
+def det(model: int, matches: int) -> Detection:
+    return Detection(model, matches, (0.0, 0.0), 0.0, 0.0, 1.0, 1.0, 0.0, (0, 0, 1, 1))
+
+
+def test_most_matches_sums_the_matches_of_stored_objects():
+    locs = [Location(0, Pose(0, 0, 0), False, {1: det(1, 9), 2: det(2, 9)}),
+            Location(1, Pose(1, 0, 0), False, {3: det(3, 9)}),
+            Location(2, Pose(2, 0, 0), False, {2: det(2, 9), 3: det(3, 9)})]
+    # now: model 2 with 5 matches, model 3 with 8 -> scores 5, 8, 13
+    assert most_matches([det(2, 5), det(3, 8)], locs) == 2
+    assert most_matches([det(9, 5)], locs) is None
+
+
+def test_bow_tfidf_cosine_by_hand():
+    counts = np.array([[2, 0, 1], [0, 3, 1]], float)
+    index = BowIndex(counts)
+    # word 2 is in both places: idf 0; words 0, 1: idf log 2 -> place vectors (1,0,0), (0,1,0)
+    assert index.idf == pytest.approx([math.log(2), math.log(2), 0.0])
+    assert index.vectors == pytest.approx(np.array([[1, 0, 0], [0, 1, 0]], float))
+    # query (1, 1, 5): tf-idf (1, 1, 0) log2 / 7 -> cosine 1/sqrt(2) with both: lower row wins
+    assert index.similarities(np.array([1, 1, 5])) == pytest.approx([2 ** -0.5] * 2)
+    assert index.best(np.array([0, 2, 0])) == 1
+    assert index.best(np.array([0, 0, 4])) is None
+
+
+def test_bow_vocabulary_finds_separated_clusters():
+    rng = np.random.default_rng(0)
+    centres = np.array([[0, 0], [10, 0], [0, 10]], np.float32)
+    data = np.concatenate([c + rng.normal(0, 0.3, (50, 2)) for c in centres]).astype(np.float32)
+    vocab = BowVocabulary.fit(data, 3, seed=1)
+    assert sorted(vocab.counts(data).tolist()) == [50.0, 50.0, 50.0]
+    words = vocab.words(centres)
+    assert len(set(words.tolist())) == 3
+    with pytest.raises(ValueError):
+        BowVocabulary.fit(data[:2], 3)
+
+
+def test_bearnav_turn_is_the_mode_shift_turned_into_an_angle():
+    # 6 keypoints moved 40-44 px right, 2 outliers: the mode bin [40, 50) holds the mean 42
+    shifts = np.array([40, 41, 42, 42, 43, 44, -200, 150], float)
+    assert bearnav_turn(shifts, focal_px=721.6) == pytest.approx(-math.atan(42 / 721.6))
+    assert bearnav_turn(np.array([1.0, 2.0]), 721.6) is None
+
+
+def test_horizontal_shifts_of_a_shifted_image():
+
+    from vtm_bt.vision.features import make_backend
+    from vtm_bt.vision.synthetic import poster
+
+    image = poster(5, (640, 480))
+    moved = np.full_like(image, 128)
+    moved[:, 30:] = image[:, :-30]
+    backend = make_backend("sift")
+    shifts = horizontal_shifts(*backend.extract(moved), *backend.extract(image))
+    assert len(shifts) > 20
+    assert bearnav_turn(shifts, 700.0) == pytest.approx(-math.atan(30 / 700.0), abs=0.003)
+
+
+def test_occlusion_removes_a_seeded_fraction_and_moves_along_walls():
+    world = load_world(resolve_world("u_maze"))
+    n = len(world.landmarks)
+    cut = occlude(world, 0.3, seed=4)
+    assert len(cut.landmarks) == n - round(0.3 * n)
+    assert occlude(world, 0.3, seed=4).landmarks == cut.landmarks
+    assert {lm.name for lm in cut.landmarks} < {lm.name for lm in world.landmarks}
+    moved = occlude(world, 0.5, seed=4, mode="move")
+    before = {lm.name: lm for lm in world.landmarks}
+    shifted = [lm for lm in moved.landmarks
+               if not np.allclose(lm.segment, before[lm.name].segment)]
+    assert shifted
+    for lm in shifted:
+        a, b = before[lm.name].segment
+        d = lm.segment - before[lm.name].segment
+        along = (b - a) / np.linalg.norm(b - a)
+        assert 1.0 <= np.linalg.norm(d[0]) <= 2.0
+        assert abs(along[0] * d[0][1] - along[1] * d[0][0]) < 1e-9  # along its own wall
+    assert occlude(world, 0.0, 1).landmarks == world.landmarks
+    with pytest.raises(ValueError):
+        occlude(world, 1.5, 1)
+
+
+def test_people_walk_toward_the_route_from_free_space():
+    world = load_world(resolve_world("lounge"))
+    path = world.path()
+    crowded = add_people(world, path, 3, seed=2)
+    people = crowded.obstacles[len(world.obstacles):]
+    assert len(people) == 3
+    for p in people:
+        assert p.moving and clearance(world, *p.center) >= p.radius
+        # velocity points toward the route: the distance to the route shrinks
+        ahead = p.center + p.velocity
+        assert _route_distance(path.route, ahead) < _route_distance(path.route, p.center)
+
+
+def _route_distance(route: np.ndarray, point: np.ndarray) -> float:
+    best = math.inf
+    for a, b in zip(route[:-1], route[1:], strict=True):
+        t = np.clip(np.dot(point - a, b - a) / np.dot(b - a, b - a), 0, 1)
+        best = min(best, float(np.linalg.norm(a + t * (b - a) - point)))
+    return best
+
+
+def test_starts_are_free_inside_the_circle_and_face_the_route():
+    world = load_world(resolve_world("lounge"))
+    path = world.path()
+    starts = sample_starts(world, path, 50, seed=3, margin=0.21)
+    assert len(starts) == 50 and starts == sample_starts(world, path, 50, 3, 0.21)
+    for s in starts:
+        assert path.starts.contains(s.x, s.y) and clearance(world, s.x, s.y) >= 0.21
+        assert abs(wrap_angle(s.theta - route_heading(path))) <= math.radians(20) + 1e-9
+    xs = np.array([s.x for s in starts]) - path.starts.center[0]
+    assert abs(xs.mean()) < 0.15     # spread over the whole circle, not one side
+
+
+def test_kidnap_pose_lies_near_the_route_outside_the_target():
+    world = load_world(resolve_world("lounge"))
+    path = world.path()
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        p = kidnap_pose(world, path, rng, 0.5, 0.21)
+        assert _route_distance(path.route, np.array([p.x, p.y])) <= 0.5 + 1e-9
+        assert not path.target.contains(p.x, p.y) and clearance(world, p.x, p.y) >= 0.21
+
+
+def test_run_jobs_keeps_order_across_processes():
+    assert run_jobs(math.factorial, [5, 3, 0, 4], workers=2, quiet=True) == [120, 6, 1, 24]
+    assert run_jobs(math.factorial, [3], workers=4, quiet=True) == [6]
+    with pytest.raises(ValueError):
+        run_jobs(math.factorial, [2, -1], workers=2, quiet=True)
+
+
+def test_running_limits_after_each_run():
+    ns, rates, lows, highs = running_limits([True, False, True])
+    assert ns == [1, 2, 3] and rates == pytest.approx([1.0, 0.5, 2 / 3])
+    assert lows[0] == pytest.approx(0.005) and highs[0] == 1.0
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory: pytest.TempPathFactory) -> str:
+    return str(tmp_path_factory.mktemp("maps"))
+
+
+KEYS = {
+    "path-formation": {"paths", "methods", "runs"},
+    "location-estimation": {"neighbours", "rates", "baselines", "best_subset"},
+    "navigation": {"runs", "successes", "rate", "ci_low", "ci_high", "runs_detail", "summary"},
+    "occlusion": {"values", "rates", "ci_low", "ci_high", "runs_detail"},
+    "lighting": {"values", "rates", "ci_low", "ci_high"},
+    "moving-obstacles": {"values", "rates", "ci_low", "ci_high"},
+    "kidnapped": {"values", "rates", "ci_low", "ci_high"},
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", NAMES)
+def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
+    parser = argparse.ArgumentParser()
+    add_experiment_parser(parser.add_subparsers(dest="verb"))
+    args = parser.parse_args(["experiment", name, "--quick", "--cache", cache, "--workers", "1",
+                              "--quiet", "--json", str(tmp_path / "r.json"),
+                              "--plot", str(tmp_path / "r.png")])
+    assert args.func(args) == 0
+    result = json.loads((tmp_path / "r.json").read_text())
+    assert KEYS[name] <= result.keys()
+    assert (tmp_path / "r.png").stat().st_size > 1000
+    if name == "location-estimation":
+        assert result["neighbours"] == [0, 1, 2, 3, 4]
+        assert set(result["baselines"]) == {"random", "most matches", "bag of words"}
+        assert all(0.0 <= r <= 1.0 for rates in result["rates"].values() for r in rates)
+    if name == "path-formation":
+        assert set(result["paths"]["u6"]["methods"]) == {"eq4.9", "bearnav"}
+    if name == "navigation":
+        assert result["runs"] == len(result["runs_detail"]) == 2
+        assert result["ci_low"] <= result["rate"] <= result["ci_high"]
+    assert name in capsys.readouterr().out

@@ -1,0 +1,138 @@
+"""What every experiment shares: shipped files, the taught-map cache and random start poses.
+
+Maps are taught once per (world file, path, embodiment, features) and kept in a cache folder
+(``~/.cache/vtm-bt`` unless told otherwise), named by a hash of the world file's bytes (and of
+its image textures), the path, the embodiment, the features and the map file version; a cached
+map that does not load is taught again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import numpy as np
+
+from vtm_bt.errors import InputError
+from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.jobs import teach_map
+from vtm_bt.mapping.mapfile import MAP_VERSION, load_map
+from vtm_bt.world.free_space import free_space
+from vtm_bt.world.loader import load_world
+from vtm_bt.world.spec import PathSpec, WorldSpec
+
+SHIPPED = Path(__file__).resolve().parent.parent.parent
+"""The checkout holding worlds/ and trees/."""
+
+DEFAULT_CACHE = Path.home() / ".cache" / "vtm-bt"
+START_JITTER = math.radians(20.0)
+"""Random starts face the route's first direction within +-20 degrees."""
+
+
+def resolve_world(world: str | Path) -> Path:
+    """A world file, or the name of a shipped world ("lounge" -> worlds/lounge.yaml).
+
+    Raises:
+        InputError: neither a file nor a shipped world.
+    """
+    candidate = Path(world)
+    if candidate.is_file():
+        return candidate
+    shipped = SHIPPED / "worlds" / f"{world}.yaml"
+    if shipped.is_file():
+        return shipped
+    names = sorted(p.stem for p in (SHIPPED / "worlds").glob("*.yaml"))
+    raise InputError("--world", None, f"a world file or one of {names}, not {str(world)!r}")
+
+
+def default_tree(embodiment: str) -> Path:
+    """The shipped navigation tree of an embodiment (trees/<embodiment>_navigate.yaml)."""
+    tree = SHIPPED / "trees" / f"{embodiment}_navigate.yaml"
+    if not tree.is_file():
+        raise InputError("--embodiment", None, f"an embodiment with a shipped tree, not "
+                         f"{embodiment!r}")
+    return tree
+
+
+def map_key(world_file: Path, path: str, embodiment: str, features: str) -> str:
+    """The cache key of a taught map: a hash of everything teaching depends on."""
+    digest = hashlib.sha256()
+    digest.update(world_file.read_bytes())
+    world = load_world(world_file)
+    textures = [t for t in [w.texture for w in world.walls] + [lm.texture for lm in
+                                                               world.landmarks]
+                if t.kind == "image" and t.path is not None]
+    for texture in sorted({str(t.path) for t in textures}):
+        digest.update(Path(texture).read_bytes())
+    digest.update(f"|{path}|{embodiment}|{features}|map v{MAP_VERSION}".encode())
+    return digest.hexdigest()[:16]
+
+
+def cached_map(world: str | Path, path: str | None, embodiment: str, features: str,
+               cache: str | Path | None = None, quiet: bool = False) -> Path:
+    """The map file of a taught path, teaching it first when the cache has no valid copy.
+
+    Args:
+        world: world file or shipped world name.
+        path: the path's name (None: the world's only path).
+        embodiment: "nao" or "pioneer".
+        features: feature backend name.
+        cache: the cache folder (default ``~/.cache/vtm-bt``).
+        quiet: no progress bar while teaching.
+
+    Returns:
+        The path of the map file in the cache.
+    """
+    world_file = resolve_world(world)
+    spec = load_world(world_file)
+    try:
+        path_name = spec.path(path).name
+    except KeyError as exc:
+        raise InputError("--path", None, str(exc.args[0])) from None
+    folder = Path(cache) if cache is not None else DEFAULT_CACHE
+    folder.mkdir(parents=True, exist_ok=True)
+    key = map_key(world_file, path_name, embodiment, features)
+    target = folder / f"{spec.name}-{path_name}-{embodiment}-{features}-{key}.vtm"
+    if target.is_file():
+        try:
+            load_map(target)
+            return target
+        except InputError:
+            pass  # a stale or broken copy: teach again
+    teach_map(world_file, path_name, embodiment, features, target, quiet=quiet)
+    return target
+
+
+def route_heading(path: PathSpec) -> float:
+    """Direction of the route's first segment, radians."""
+    d = np.asarray(path.route[1], float) - np.asarray(path.route[0], float)
+    return math.atan2(d[1], d[0])
+
+
+def sample_starts(world: WorldSpec, path: PathSpec, count: int, seed: int, margin: float,
+                  jitter: float = START_JITTER, tries: int = 10_000) -> list[Pose]:
+    """Random start poses: uniform over the path's ``starts`` circle, facing the route's first
+    direction within +-``jitter`` radians, each at least ``margin`` metres from anything solid.
+
+    Raises:
+        InputError: the starts circle has no free point (after ``tries`` draws).
+    """
+    rng = np.random.default_rng(seed)
+    free = free_space(world, margin)
+    heading = route_heading(path)
+    centre, radius = np.asarray(path.starts.center, float), path.starts.radius
+    poses: list[Pose] = []
+    for _ in range(tries):
+        if len(poses) == count:
+            break
+        r = radius * math.sqrt(rng.uniform())
+        a = rng.uniform(0.0, 2.0 * math.pi)
+        x, y = centre[0] + r * math.cos(a), centre[1] + r * math.sin(a)
+        theta = wrap_angle(heading + rng.uniform(-jitter, jitter))
+        if free(x, y):
+            poses.append(Pose(float(x), float(y), theta))
+    if len(poses) < count:
+        raise InputError(world.source or world.name, f"paths.{path.name}.starts",
+                         f"a starts circle with free space {margin:.2f} m from walls")
+    return poses

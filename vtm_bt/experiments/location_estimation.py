@@ -1,0 +1,113 @@
+"""Experiment 2 (thesis section 5.2): nearest-neighbour location estimation on a 9-location path.
+
+The path is taught once; then ``passes`` seeded passes run along it as in experiment 1 (the robot
+given its true location, correcting against it and walking on with walk noise), and at every
+location the look-around's detections are stored. Offline, every observation is classified by
+eq. 4.7 with each property subset, and by the baselines (most matches, bag of visual words);
+a classification counts as a success within n when it is at most n locations from the true
+one. The random baseline is a uniform guess among the L locations.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from vtm_bt.experiments.baselines import BowIndex, BowVocabulary, most_matches
+from vtm_bt.experiments.common import cached_map, resolve_world
+from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.path_formation import PassJob, repeat_pass, taught_views
+from vtm_bt.experiments.plots import line_plot
+from vtm_bt.experiments.stats import random_within_rates, within_rates
+from vtm_bt.localisation.estimate import estimate_location
+from vtm_bt.mapping.mapfile import load_map
+from vtm_bt.vision.detection import PROPERTY_NAMES
+
+SUBSETS: dict[str, tuple[str, ...]] = {
+    "all five": PROPERTY_NAMES,
+    "without angles": ("cov_x", "cov_y", "cov_xy"),
+    "without cov_xy": ("body_x", "body_y", "cov_x", "cov_y"),
+    "variances only": ("cov_x", "cov_y"),
+}
+"""Figure 5.4's curves: which properties eq. 4.6 compares (every curve keeps the variances)."""
+
+NEIGHBOURS = (0, 1, 2, 3, 4)
+
+
+def location_estimation(world: str = "maze9", path: str | None = "maze9", passes: int = 30,
+                        seed: int = 0, embodiment_name: str = "nao", features: str = "sift",
+                        subsets: tuple[str, ...] = tuple(SUBSETS), scale: str = "log",
+                        words: int = 200, neighbours: tuple[int, ...] = NEIGHBOURS,
+                        cache: str | None = None, workers: int | None = None,
+                        quiet: bool = False) -> dict[str, Any]:
+    """Experiment 2: success rate within n locations per property subset, with baselines.
+
+    Args:
+        passes: seeded passes (pass r has seed ``seed + r``).
+        subsets: names from ``SUBSETS``.
+        scale: the property scale eq. 4.7 uses ("log" or "raw").
+        words: visual words of the bag-of-words baseline.
+
+    Returns:
+        {"experiment", "world", "path", "passes", "locations", "observations", "neighbours",
+        "rates": {subset: [rate per n]}, "baselines": {"random", "most matches",
+        "bag of words"}: [rate per n], "best_subset", "failed_estimates": {subset: count}}.
+    """
+    unknown = [s for s in subsets if s not in SUBSETS]
+    if unknown:
+        raise ValueError(f"unknown subsets {unknown}; known: {list(SUBSETS)}")
+    world_file = str(resolve_world(world))
+    map_file = str(cached_map(world_file, path, embodiment_name, features, cache, quiet))
+    taught = load_map(map_file)
+    locations = sorted(taught.locations, key=lambda loc: loc.index)
+    vocabulary = BowVocabulary.fit(np.concatenate([m.descriptors for m in taught.models]),
+                                   words, seed)
+    places = BowIndex(np.stack([vocabulary.counts(np.concatenate([d for _, d in views]))
+                                for views in taught_views(world_file, map_file,
+                                                          embodiment_name)]))
+    jobs = [PassJob(world_file, map_file, embodiment_name, "eq4.9", seed + r,
+                    vocabulary=vocabulary.centres) for r in range(passes)]
+    runs = run_jobs(repeat_pass, jobs, workers, "location estimation", quiet)
+    stops = [s for run in runs for s in run["stops"]]
+    true = [s["location"] for s in stops]
+    rates, failed = {}, {}
+    for name in subsets:
+        guesses = [estimate_location(s["detections"], locations, properties=SUBSETS[name],
+                                     scale=scale).location for s in stops]
+        rates[name] = [round(r, 4) for r in within_rates(true, guesses, neighbours)]
+        failed[name] = sum(g is None for g in guesses)
+    matched = [most_matches(s["detections"], locations) for s in stops]
+    bow = [places.best(np.array(s["words"])) for s in stops]
+    bow = [locations[b].index if b is not None else None for b in bow]
+    baselines = {"random": [round(r, 4) for r in random_within_rates(len(locations),
+                                                                     neighbours)],
+                 "most matches": [round(r, 4) for r in within_rates(true, matched, neighbours)],
+                 "bag of words": [round(r, 4) for r in within_rates(true, bow, neighbours)]}
+    best = max(rates, key=lambda k: (rates[k][0], rates[k][min(1, len(neighbours) - 1)]))
+    return {"experiment": "location-estimation", "world": world_file, "path": taught.path,
+            "embodiment": embodiment_name, "seed": seed, "passes": passes, "scale": scale,
+            "locations": len(locations), "observations": len(stops),
+            "neighbours": list(neighbours), "rates": rates, "baselines": baselines,
+            "best_subset": best, "failed_estimates": failed,
+            "mean_deviation_m": round(float(np.mean([s["distance"] for s in stops])), 4)}
+
+
+def table(result: dict[str, Any]) -> str:
+    """Success rate per n, one row per subset and baseline."""
+    head = "".join(f"{'n=' + str(n):>8}" for n in result["neighbours"])
+    lines = [f"{result['observations']} observations at {result['locations']} locations "
+             f"({result['passes']} passes)", f"{'':<18}{head}"]
+    for name, rates in [*result["rates"].items(), *result["baselines"].items()]:
+        lines.append(f"{name:<18}" + "".join(f"{r:>8.3f}" for r in rates))
+    lines.append(f"best subset: {result['best_subset']}")
+    return "\n".join(lines)
+
+
+def plot(result: dict[str, Any]) -> np.ndarray:
+    """Figure 5.4: success rate against the neighbours counted as success."""
+    xs = result["neighbours"]
+    series = {name: (xs, rates) for name, rates in result["rates"].items()}
+    series.update({name: (xs, rates) for name, rates in result["baselines"].items()})
+    return line_plot(series, f"location estimation ({result['observations']} observations)",
+                     "neighbours n", "success rate", dashed=list(result["baselines"]))

@@ -1,0 +1,289 @@
+"""Experiment 3 (thesis section 5.3): convergence to the target from random starts.
+
+Every run starts at a random pose in the path's ``starts`` circle (``common.sample_starts``) and
+runs the embodiment's navigation tree with ``vtm_bt.jobs.run_tree`` in a worker process, against
+the cached map. The result holds the per-run table (like Table 5.2), the summary (like Table
+5.1) and the convergence rate with its Clopper-Pearson limits (alpha = 0.01, figures 5.7 and
+5.9). The robustness studies (``studies``) reuse ``RunJob`` and ``navigation_run`` with a changed
+world, lighting or a kidnapping.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
+from vtm_bt.experiments.common import cached_map, default_tree, resolve_world, sample_starts
+from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.plots import line_plot
+from vtm_bt.experiments.stats import clopper_pearson, rate_with_limits
+from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.jobs import run_tree
+from vtm_bt.mapping.mapfile import load_map
+from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.report import route_length
+from vtm_bt.runner import Session
+from vtm_bt.trees.loader import load_tree
+from vtm_bt.world.free_space import free_space
+from vtm_bt.world.loader import load_world
+from vtm_bt.world.spec import PathSpec, WorldSpec
+
+ALPHA = 0.01
+
+
+@dataclass(frozen=True)
+class RunJob:
+    """One navigation run (picklable).
+
+    Attributes:
+        run: the run's number (1-based, for tables).
+        tree, map_file: the tree file and the cached map.
+        world: a world file, or an already changed WorldSpec (occlusion, moving obstacles).
+        embodiment: binds the tree's leaves.
+        start: start pose; seed: run seed (motion and camera noise, kidnapping).
+        max_steps: step budget.
+        driver_options: extra SimDriver arguments (``lighting``).
+        kidnap_after: teleport the robot once after this many steps (0: never).
+        kidnap_radius: ... to a random free point within this distance of the route, metres.
+    """
+
+    run: int
+    tree: str
+    world: str | WorldSpec
+    map_file: str
+    embodiment: str
+    start: Pose
+    seed: int
+    max_steps: int
+    driver_options: dict[str, Any] = field(default_factory=dict)
+    kidnap_after: int = 0
+    kidnap_radius: float = 0.5
+
+
+def kidnap_pose(world: WorldSpec, path: PathSpec, rng: np.random.Generator, radius: float,
+                margin: float, jitter: float = math.radians(20.0), tries: int = 10_000) -> Pose:
+    """A random free pose within ``radius`` metres of the route, before the target circle,
+    facing along the route within +-``jitter`` radians.
+
+    Raises:
+        ValueError: no free point found.
+    """
+    route = np.asarray(path.route, float)
+    seg = np.diff(route, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(lengths)])
+    usable = max(cum[-1] - path.target.radius - radius, 0.0)
+    free = free_space(world, margin)
+    for _ in range(tries):
+        s = rng.uniform(0.0, usable)
+        i = min(int(np.searchsorted(cum, s, side="right")) - 1, len(seg) - 1)
+        direction = seg[i] / lengths[i]
+        base = route[i] + (s - cum[i]) * direction
+        r, a = radius * math.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * math.pi)
+        x, y = base[0] + r * math.cos(a), base[1] + r * math.sin(a)
+        if free(x, y) and not path.target.contains(x, y):
+            heading = math.atan2(direction[1], direction[0]) + rng.uniform(-jitter, jitter)
+            return Pose(float(x), float(y), wrap_angle(heading))
+    raise ValueError(f"no free point within {radius} m of the route of {path.name!r}")
+
+
+class Kidnapper:
+    """An ``on_tick`` callback that teleports the robot once, after ``after`` steps."""
+
+    def __init__(self, world: WorldSpec, path: PathSpec, after: int, radius: float, seed: int,
+                 margin: float) -> None:
+        self.world, self.path, self.after, self.radius = world, path, after, radius
+        self.margin = margin
+        self.rng = np.random.default_rng([seed, 7])
+        self.to: Pose | None = None
+
+    def __call__(self, session: Session) -> None:
+        if self.to is None and session.steps >= self.after:
+            self.to = kidnap_pose(self.world, self.path, self.rng, self.radius, self.margin)
+            session.driver.teleport(self.to)  # type: ignore[attr-defined]
+
+
+def navigation_run(job: RunJob) -> dict[str, Any]:
+    """One run: the run_tree report plus "run" and, when kidnapped, "kidnapped_to"."""
+    world = job.world if isinstance(job.world, WorldSpec) else load_world(job.world)
+    taught = load_map(job.map_file)
+    kidnapper = None
+    if job.kidnap_after > 0:
+        kidnapper = Kidnapper(world, world.path(taught.path), job.kidnap_after,
+                              job.kidnap_radius, job.seed,
+                              embodiment(job.embodiment).robot.radius + 0.05)
+    report = run_tree(job.tree, world, taught, embodiment_name=job.embodiment, start=job.start,
+                      seed=job.seed, max_steps=job.max_steps,
+                      driver_options=dict(job.driver_options) or None, on_tick=kidnapper)
+    report["run"] = job.run
+    report["map"] = job.map_file
+    if kidnapper is not None:
+        report["kidnapped_to"] = kidnapper.to.to_file() if kidnapper.to else None
+        if kidnapper.to is None and report["reached"]:
+            report["failure"] = "arrived before the kidnapping"
+    return report
+
+
+def default_max_steps(path: PathSpec, step: float) -> int:
+    """Three times the steps of the route's length, plus 20."""
+    return int(math.ceil(3.0 * route_length(path) / step)) + 20
+
+
+def location_spacing(taught: TaughtMap, path: PathSpec) -> float:
+    """Distance between locations: the field's spacing, else the mean nearest-neighbour gap."""
+    if path.field is not None:
+        return path.field.spacing
+    xy = np.array([[loc.pose.x, loc.pose.y] for loc in taught.locations])
+    if len(xy) < 2:
+        return 0.0
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    np.fill_diagonal(d, np.inf)
+    return float(d.min(axis=1).mean())
+
+
+def field_density(taught: TaughtMap) -> float:
+    """Locations per square metre over the convex hull of their positions."""
+    xy = np.array([[loc.pose.x, loc.pose.y] for loc in taught.locations], np.float32)
+    if len(xy) < 3:
+        return 0.0
+    area = cv2.contourArea(cv2.convexHull(xy))
+    return len(xy) / area if area > 0 else 0.0
+
+
+def min_matches(tree: str | Path, embodiment_name: str) -> int | None:
+    """The Detect leaf's matches threshold in a tree, if it has one."""
+    loaded = load_tree(tree, REGISTRIES, embodiment_name)
+    return next((int(n.min_matches) for n in loaded.root.iterate()
+                 if hasattr(n, "min_matches")), None)
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a set of runs on one world shares."""
+
+    world_file: str
+    world: WorldSpec
+    path: PathSpec
+    tree: str
+    map_file: str
+    taught: TaughtMap
+    embodiment: str
+    max_steps: int
+
+
+def prepare(world: str, path: str | None, embodiment_name: str, features: str,
+            tree: str | None, max_steps: int | None, cache: str | None,
+            quiet: bool) -> Setup:
+    """Resolve the files, teach (or fetch) the map, pick the step budget."""
+    world_file = str(resolve_world(world))
+    spec = load_world(world_file)
+    map_file = str(cached_map(world_file, path, embodiment_name, features, cache, quiet))
+    taught = load_map(map_file)
+    path_spec = spec.path(taught.path)
+    emb = embodiment(embodiment_name)
+    return Setup(world_file, spec, path_spec, str(tree or default_tree(embodiment_name)),
+                 map_file, taught, embodiment_name,
+                 max_steps or default_max_steps(path_spec, emb.step))
+
+
+def run_detail(report: dict[str, Any], spacing: float, threshold: int | None) -> dict[str, Any]:
+    """One row of the per-run table (Table 5.2)."""
+    return {"run": report["run"], "success": report["reached"],
+            "distance_between_locations_m": round(spacing, 3), "matches_threshold": threshold,
+            "steps": report["steps"], "sim_minutes": round(report["sim_time_s"] / 60.0, 2),
+            "wall_seconds": report["wall_time_s"], "failure": report["failure"],
+            "start_pose": report["start_pose"], "final_pose": report["final_pose"],
+            "distance_to_target_m": report["distance_to_target"],
+            **({"kidnapped_to": report["kidnapped_to"]} if "kidnapped_to" in report else {})}
+
+
+def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 20,
+               seed: int = 0, path: str | None = None, features: str = "sift",
+               tree: str | None = None, max_steps: int | None = None,
+               cache: str | None = None, workers: int | None = None,
+               quiet: bool = False) -> dict[str, Any]:
+    """Experiment 3: ``runs`` runs from random starts (run r has seed ``seed + r``).
+
+    Returns:
+        {"experiment", "world", "path", "embodiment", "tree", "runs", "successes", "rate",
+        "ci_low", "ci_high", "alpha", "summary": {...Table 5.1}, "runs_detail": [...Table 5.2],
+        "wall_time_s"}.
+    """
+    setup = prepare(world, path, embodiment_name, features, tree, max_steps, cache, quiet)
+    margin = embodiment(embodiment_name).robot.radius + 0.05
+    starts = sample_starts(setup.world, setup.path, runs, seed, margin)
+    jobs = [RunJob(r + 1, setup.tree, setup.world_file, setup.map_file, embodiment_name,
+                   starts[r], seed + r, setup.max_steps) for r in range(runs)]
+    reports = run_jobs(navigation_run, jobs, workers, f"navigation {setup.world.name}", quiet)
+    spacing = location_spacing(setup.taught, setup.path)
+    threshold = min_matches(setup.tree, embodiment_name)
+    detail = [run_detail(r, spacing, threshold) for r in reports]
+    stats = rate_with_limits([d["success"] for d in detail], ALPHA)
+    good = [d for d in detail if d["success"]]
+    summary = {"trained_objects": len(setup.taught.models),
+               "vector_field_locations": len(setup.taught.locations),
+               "target_locations": len(setup.taught.targets),
+               "density_locations_per_m2": round(field_density(setup.taught), 2),
+               "path_length_m": round(route_length(setup.path), 3),
+               "convergence": stats["rate"],
+               "mean_steps_successful": round(float(np.mean([d["steps"] for d in good])), 2)
+               if good else None,
+               "mean_sim_minutes_successful": round(float(np.mean([d["sim_minutes"]
+                                                                   for d in good])), 2)
+               if good else None,
+               "mean_wall_seconds": round(float(np.mean([d["wall_seconds"] for d in detail])),
+                                          2) if detail else None}
+    return {"experiment": "navigation", "world": setup.world_file, "path": setup.path.name,
+            "embodiment": embodiment_name, "tree": setup.tree, "seed": seed,
+            "max_steps": setup.max_steps, **stats, "alpha": ALPHA, "summary": summary,
+            "runs_detail": detail}
+
+
+def table(result: dict[str, Any]) -> str:
+    """Table 5.2 (per run) and Table 5.1 (summary) as text."""
+    lines = [f"{'run':>4} {'success':>8} {'dist(m)':>8} {'thresh':>6} {'steps':>6} "
+             f"{'sim min':>8} {'wall s':>8}  why it failed"]
+    for d in result["runs_detail"]:
+        lines.append(f"{d['run']:>4} {'good' if d['success'] else 'bad':>8} "
+                     f"{d['distance_between_locations_m']:>8.2f} {d['matches_threshold']!s:>6} "
+                     f"{d['steps']:>6} {d['sim_minutes']:>8.2f} {d['wall_seconds']:>8.1f}  "
+                     f"{d['failure'] or ''}")
+    s = result["summary"]
+    lines += [f"trained objects {s['trained_objects']}, vector field locations "
+              f"{s['vector_field_locations']} ({s['density_locations_per_m2']} locations/m2)",
+              f"convergence to target {result['successes']}/{result['runs']} = "
+              f"{result['rate']:.2f}, Clopper-Pearson limits at alpha {result['alpha']}: "
+              f"[{result['ci_low']:.3f}, {result['ci_high']:.3f}]"]
+    return "\n".join(lines)
+
+
+def running_limits(successes: list[bool], alpha: float = ALPHA
+                   ) -> tuple[list[int], list[float], list[float], list[float]]:
+    """Rate and Clopper-Pearson limits after each of the first n runs, n = 1..N."""
+    ns, rates, lows, highs = [], [], [], []
+    for n in range(1, len(successes) + 1):
+        k = sum(successes[:n])
+        low, high = clopper_pearson(k, n, alpha)
+        ns.append(n)
+        rates.append(k / n)
+        lows.append(low)
+        highs.append(high)
+    return ns, rates, lows, highs
+
+
+def plot(result: dict[str, Any]) -> np.ndarray:
+    """Figures 5.7 / 5.9: the convergence rate and its confidence limits against the runs."""
+    ns, rates, lows, highs = running_limits([d["success"] for d in result["runs_detail"]],
+                                            result["alpha"])
+    name = Path(result["world"]).stem
+    return line_plot({"rate": (ns, rates), "lower limit": (ns, lows),
+                      "upper limit": (ns, highs)},
+                     f"{name}, {result['embodiment']}: convergence {result['successes']}/"
+                     f"{result['runs']}, alpha {result['alpha']}", "runs N", "rate",
+                     dashed=["lower limit", "upper limit"])

@@ -1,0 +1,195 @@
+"""The robustness studies section 6.1 leaves open, each a curve of convergence rate.
+
+- ``occlusion``: a seeded random fraction (0, 0.1, 0.3, 0.5) of the landmarks removed (or
+  moved 1-2 m along their wall) from the world *after* teaching;
+- ``lighting``: the scene rendered at 0.6 .. 1.4 times the taught brightness;
+- ``moving-obstacles``: 0-3 people (circles) walking across the route;
+- ``kidnapped``: the robot teleported once, after k steps (0: never), to a random free point
+  within 0.5 m of the route; the run must still arrive.
+
+Every value of a study runs the same starts and seeds (run r: seed ``seed + r``), so the curve
+compares like with like.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from vtm_bt.embodiment.profiles import embodiment
+from vtm_bt.experiments.common import sample_starts
+from vtm_bt.experiments.navigation import (
+    ALPHA,
+    RunJob,
+    location_spacing,
+    min_matches,
+    navigation_run,
+    prepare,
+    run_detail,
+)
+from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.plots import line_plot
+from vtm_bt.experiments.stats import rate_with_limits
+from vtm_bt.world.free_space import free_space
+from vtm_bt.world.spec import Landmark, Obstacle, PathSpec, WorldSpec
+
+STUDIES: dict[str, tuple[str, tuple[float, ...]]] = {
+    "occlusion": ("fraction of landmarks removed", (0.0, 0.1, 0.3, 0.5)),
+    "lighting": ("brightness / taught brightness", (0.6, 0.8, 1.0, 1.2, 1.4)),
+    "moving-obstacles": ("people crossing the path", (0, 1, 2, 3)),
+    "kidnapped": ("kidnapped after k steps (0: never)", (0, 3, 8, 15)),
+}
+"""Study name -> (what the x axis is, default values)."""
+
+PERSON_RADIUS = 0.25
+PERSON_SPEED = (0.15, 0.35)  # m/s
+
+
+def occlude(world: WorldSpec, fraction: float, seed: int, mode: str = "remove") -> WorldSpec:
+    """The world with ``round(fraction * landmarks)`` seeded random landmarks removed or moved.
+
+    ``mode="move"`` slides a poster 1-2 m along its own segment (its wall), whichever way keeps
+    it inside the world's extent, and removes it when neither does; boxes are removed.
+
+    Raises:
+        ValueError: fraction outside [0, 1] or an unknown mode.
+    """
+    if not 0.0 <= fraction <= 1.0 or mode not in ("remove", "move"):
+        raise ValueError("fraction must be in [0, 1] and mode 'remove' or 'move'")
+    rng = np.random.default_rng([seed, 11])
+    count = int(round(fraction * len(world.landmarks)))
+    chosen = set(rng.choice(len(world.landmarks), count, replace=False).tolist())
+    kept: list[Landmark] = []
+    for i, lm in enumerate(world.landmarks):
+        if i not in chosen:
+            kept.append(lm)
+        elif mode == "move":
+            moved = _slide(lm, world.size, float(rng.uniform(1.0, 2.0)), rng)
+            if moved is not None:
+                kept.append(moved)
+    return replace(world, landmarks=tuple(kept))
+
+
+def _slide(lm: Landmark, size: tuple[float, float], distance: float,
+           rng: np.random.Generator) -> Landmark | None:
+    if lm.kind != "segment" or lm.segment is None:
+        return None
+    a, b = np.asarray(lm.segment, float)
+    direction = (b - a) / max(float(np.linalg.norm(b - a)), 1e-12)
+    for sign in rng.permutation([1.0, -1.0]):
+        moved = np.stack([a, b]) + sign * distance * direction
+        if np.all(moved >= 0.0) and np.all(moved <= np.asarray(size)):
+            return replace(lm, segment=moved)
+    return None
+
+
+def add_people(world: WorldSpec, path: PathSpec, count: int, seed: int,
+               margin: float = 0.1, tries: int = 1000) -> WorldSpec:
+    """The world with ``count`` moving circles, each placed 0.8-1.5 m to one side of a random
+    route point (20-80 % of the route) and walking toward and across it.
+
+    Raises:
+        ValueError: no free place for a person.
+    """
+    rng = np.random.default_rng([seed, 13])
+    route = np.asarray(path.route, float)
+    seg = np.diff(route, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(lengths)])
+    free = free_space(world, PERSON_RADIUS + margin)
+    people: list[Obstacle] = []
+    for _ in range(count):
+        for _ in range(tries):
+            s = rng.uniform(0.2, 0.8) * cum[-1]
+            i = min(int(np.searchsorted(cum, s, side="right")) - 1, len(seg) - 1)
+            d = seg[i] / lengths[i]
+            normal = np.array([-d[1], d[0]]) * rng.choice([-1.0, 1.0])
+            base = route[i] + (s - cum[i]) * d
+            centre = base + rng.uniform(0.8, 1.5) * normal
+            if free(*centre):
+                speed = rng.uniform(*PERSON_SPEED)
+                people.append(Obstacle(kind="circle", center=centre, radius=PERSON_RADIUS,
+                                       velocity=-normal * speed))
+                break
+        else:
+            raise ValueError(f"no free place for a person near the route of {path.name!r}")
+    return replace(world, obstacles=tuple(world.obstacles) + tuple(people))
+
+
+def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: int = 20,
+          seed: int = 0, values: tuple[float, ...] | None = None, path: str | None = None,
+          features: str = "sift", tree: str | None = None, max_steps: int | None = None,
+          mode: str = "remove", cache: str | None = None, workers: int | None = None,
+          quiet: bool = False) -> dict[str, Any]:
+    """Run one study: ``runs`` runs per value, the convergence rate per value.
+
+    Args:
+        name: one of ``STUDIES``.
+        values: the x values (default: the study's).
+        mode: occlusion only, "remove" or "move".
+
+    Returns:
+        {"experiment", "study", "x", "values", "rates", "ci_low", "ci_high", "successes",
+        "runs", "alpha", "runs_detail": {value: [...]}, ...}.
+    """
+    if name not in STUDIES:
+        raise ValueError(f"unknown study {name!r}; known: {list(STUDIES)}")
+    xlabel, defaults = STUDIES[name]
+    values = tuple(values) if values is not None else defaults
+    setup = prepare(world, path, embodiment_name, features, tree, max_steps, cache, quiet)
+    margin = embodiment(embodiment_name).robot.radius + 0.05
+    starts = sample_starts(setup.world, setup.path, runs, seed, margin)
+    jobs = []
+    for value in values:
+        for r in range(runs):
+            job = RunJob(r + 1, setup.tree, setup.world_file, setup.map_file, embodiment_name,
+                         starts[r], seed + r, setup.max_steps)
+            jobs.append(_vary(name, job, setup.world, setup.path, value, mode))
+    reports = run_jobs(navigation_run, jobs, workers, f"{name} {setup.world.name}", quiet)
+    spacing = location_spacing(setup.taught, setup.path)
+    threshold = min_matches(setup.tree, embodiment_name)
+    detail: dict[str, list[dict[str, Any]]] = {}
+    curve: dict[str, list[float]] = {"rates": [], "ci_low": [], "ci_high": [], "successes": []}
+    for k, value in enumerate(values):
+        rows = [run_detail(r, spacing, threshold) for r in reports[k * runs:(k + 1) * runs]]
+        detail[f"{value:g}"] = rows
+        stats = rate_with_limits([d["success"] for d in rows], ALPHA)
+        for key, stat in (("rates", "rate"), ("ci_low", "ci_low"), ("ci_high", "ci_high"),
+                          ("successes", "successes")):
+            curve[key].append(stats[stat])
+    return {"experiment": name, "study": name, "x": xlabel, "world": setup.world_file,
+            "path": setup.path.name, "embodiment": embodiment_name, "seed": seed,
+            "runs": runs, "alpha": ALPHA, "values": list(values),
+            **({"mode": mode} if name == "occlusion" else {}), **curve,
+            "runs_detail": detail}
+
+
+def _vary(name: str, job: RunJob, world: WorldSpec, path: PathSpec, value: float,
+          mode: str) -> RunJob:
+    if name == "occlusion":
+        return replace(job, world=occlude(world, value, job.seed, mode))
+    if name == "lighting":
+        return replace(job, driver_options={"lighting": value * world.lighting})
+    if name == "moving-obstacles":
+        return replace(job, world=add_people(world, path, int(value), job.seed))
+    return replace(job, kidnap_after=int(value))
+
+
+def table(result: dict[str, Any]) -> str:
+    """The study's curve as text."""
+    lines = [f"{result['study']} ({result['runs']} runs per value): {result['x']}"]
+    for v, k, r, lo, hi in zip(result["values"], result["successes"], result["rates"],
+                               result["ci_low"], result["ci_high"], strict=True):
+        lines.append(f"  {v:>6g}: {k:>3}/{result['runs']} = {r:.2f}  [{lo:.3f}, {hi:.3f}]")
+    return "\n".join(lines)
+
+
+def plot(result: dict[str, Any]) -> np.ndarray:
+    """Convergence rate against the study's value, with Clopper-Pearson limits."""
+    xs = result["values"]
+    return line_plot({"convergence": (xs, result["rates"])},
+                     f"{result['study']}: {result['runs']} runs per value, alpha "
+                     f"{result['alpha']}", result["x"], "convergence rate",
+                     bands={"convergence": (result["ci_low"], result["ci_high"])})
