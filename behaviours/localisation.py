@@ -8,6 +8,8 @@ from py_trees.common import Access, Status
 
 from behaviours import keys
 from behaviours.base import Leaf, resource
+from vtm_bt.drivers.base import Driver
+from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import Estimate, estimate_location
 from vtm_bt.navigation import Navigation
 
@@ -78,33 +80,47 @@ class EstimateLocation(Leaf):
 
 
 class AtTarget(Leaf):
-    """Succeeds once ``confirm`` consecutive fresh estimates are target locations.
+    """Succeeds once consecutive fresh estimates have been target locations for long enough.
 
-    One lucky estimate must not stop the robot (the prototype stopped short and at false
-    targets), so arrival needs agreement over consecutive estimates, each sharing at least
-    ``min_shared`` objects with its target location. Fails otherwise (the tree goes on).
+    One lucky estimate must not stop the robot, and the first target estimate comes as the
+    robot reaches the rim of the target region (estimates err by about the field spacing), so
+    arrival needs ``confirm`` consecutive target estimates, each sharing at least
+    ``min_shared`` objects with its location, over at least ``depth`` metres of odometry since
+    the first of them. Fails otherwise (the tree goes on stepping).
 
     Args:
         confirm: consecutive target estimates needed.
         min_shared: objects each confirming estimate must share with its location.
+        depth: metres walked (odometry) since the first target estimate of the streak.
     """
 
     KEYS = {keys.ESTIMATE: Access.READ}
 
-    def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3) -> None:
+    def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3,
+                 depth: float = 0.4) -> None:
         super().__init__(name)
         self.confirm = confirm
         self.min_shared = min_shared
+        self.depth = depth
 
     def setup(self, **kwargs: Any) -> None:
+        self.driver: Driver = resource(kwargs, "driver", self)
         self._seen: Estimate | None = None
         self._streak = 0
+        self._entered: Pose | None = None
 
     def update(self) -> Status:
         estimate = self.read(keys.ESTIMATE)
         if estimate is not None and estimate is not self._seen:
             self._seen = estimate
-            good = estimate.is_target and estimate.shared >= self.min_shared
-            self._streak = self._streak + 1 if good else 0
-        self.feedback_message = f"{self._streak}/{self.confirm} target estimates"
-        return Status.SUCCESS if self._streak >= self.confirm else Status.FAILURE
+            if estimate.is_target and estimate.shared >= self.min_shared:
+                self._streak += 1
+                if self._entered is None:
+                    self._entered = self.driver.odometry()
+            else:
+                self._streak, self._entered = 0, None
+        walked = self._entered.distance_to(self.driver.odometry()) if self._entered else 0.0
+        self.feedback_message = (f"{self._streak}/{self.confirm} target estimates, "
+                                 f"{walked:.2f}/{self.depth:.2f} m inside")
+        arrived = self._streak >= self.confirm and walked >= self.depth
+        return Status.SUCCESS if arrived else Status.FAILURE

@@ -32,7 +32,8 @@ class LookAround(Leaf):
     """Capture frames from every camera at each head view; RUNNING while the head moves.
 
     With one view at (0, 0) (the Pioneer's fixed cameras) it captures at once and succeeds in
-    the same tick. The head returns to ``home`` after the last view (if it has one).
+    the same tick. The head stays at the last view; the next scan runs the views in reverse
+    order, so the head never sweeps back across its whole range for nothing.
 
     Args:
         yaws: head yaw of each column of views, degrees (CCW positive).
@@ -49,8 +50,10 @@ class LookAround(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
+        self._order = list(reversed(self.views))  # reversed again by the first initialise()
 
     def initialise(self) -> None:
+        self._order.reverse()
         self._next = 0
         self._requested = -1  # index of the view the head was last sent to
         self._frames: list[Frame] = []
@@ -58,8 +61,8 @@ class LookAround(Leaf):
     def update(self) -> Status:
         if self.driver.busy():
             return Status.RUNNING
-        while self._next < len(self.views):
-            yaw, pitch = self.views[self._next]
+        while self._next < len(self._order):
+            yaw, pitch = self._order[self._next]
             if self._requested != self._next and self._head_differs(yaw, pitch):
                 self.driver.set_head(yaw, pitch)  # clamped by the driver to its limits
                 self._requested = self._next

@@ -3,16 +3,19 @@
 - ``small_world_file`` / ``small_world``: a 4 x 3 m room, eight procedural posters low on its
   walls (0.2-1.0 m, for the Nao's camera 0.5 m up) and one straight 2 m path ``straight``
   from (0.8, 1.5) to (2.8, 1.5), with a vector field of spacing 0.4 m and width 0.4 m
-  (19 training locations, 5 of them targets) so that teaching stays quick.
+  (19 training locations, 5 of them targets) so that teaching stays quick. The target circle
+  (radius 0.52 m) keeps its outer target locations (0.4 m from the centre) 0.12 m inside it:
+  the robot stops at the second target estimate in a row, which can come 0.1 m before such a
+  location (with radius 0.45 a correct stop at location 13 ended 0.46 m from the centre).
 - ``small_map``: that path taught with the Nao and SIFT (50 object models); the teaching time
-  is printed (``pytest -s``) and kept in ``TEACH_SECONDS`` (about 25 s on 2 busy cores).
+  is printed (``pytest -s``) and kept in ``TEACH_SECONDS`` (27-29 s on 2 shared cores).
 - ``small_map_file``: the same map written to a file, for the command line.
 - ``harness``: a factory ``harness(tree, world=None, **kwargs) -> TreeHarness`` building a tree
   (a dict in the tree-file layout, or a file) against the small world (or another world).
 
 Why 19 locations: the section 5.3.2 pruning searches the ceil(L/4) locations nearest the last
 estimate. On a three-row grid a centre location has four neighbours at one spacing, so L must
-be at least 17 for the location ahead to be searched (see test_leaves.py, the xfail on ties).
+be at least 17 for the location ahead to be searched (see test_leaves.py).
 """
 
 from __future__ import annotations

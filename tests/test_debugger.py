@@ -7,7 +7,6 @@ import re
 from pathlib import Path
 
 import cv2
-import pytest
 
 from vtm_bt.debugger import Debugger
 
@@ -34,7 +33,7 @@ def test_step_break_continue_view_quit(harness, small_map, tmp_path) -> None:
     # head scan, see test_leaves.py)
     assert "breakpoints: [('Detect', None)]" in text
     assert "break: Navigate/Visual step/Detect is RUNNING" in text
-    assert h.status("Navigate/Visual step/Detect").value == "RUNNING"
+    assert h.status("Navigate/Visual step/Detect").value == "INVALID"  # quit stopped the tree
     assert h.session.tree.count == 151
     # v FILE: the current camera view is saved
     assert f"saved {view}" in text
@@ -44,9 +43,6 @@ def test_step_break_continue_view_quit(harness, small_map, tmp_path) -> None:
     assert h.driver.calls[-1] == "stop" and not h.driver.sim.busy()
 
 
-@pytest.mark.xfail(strict=True, reason="bug: Session.__init__ calls Blackboard.clear() after "
-                   "the leaves registered their keys, wiping py_trees' key metadata, so "
-                   "'bb' (display.unicode_blackboard) shows no keys at all")
 def test_bb_prints_the_blackboard(harness, small_map) -> None:
     _, text = session(harness, small_map, "s\nbb\nq\n")
     board = text.split("Blackboard Data", 1)[1]

@@ -112,13 +112,16 @@ def test_nao_look_around_scans_ten_views_while_running(harness) -> None:
     assert h.node("LookAround").feedback_message == "10 frames"
 
 
-@pytest.mark.xfail(strict=True, reason="bug: LookAround's docstring says the head returns "
-                   "home after the last view, but the head stays at (60, 10) deg")
-def test_nao_look_around_brings_the_head_home(harness) -> None:
+def test_nao_look_around_reverses_the_sweep_on_the_next_scan(harness) -> None:
     h = harness(tree({"LookAround": {}}))
     h.tick_until(lambda h: h.status("LookAround") == S, max_ticks=400)
-    h.tick_until(lambda h: not h.driver.sim.busy(), max_ticks=100)
-    assert h.driver.head() == pytest.approx((0.0, 0.0))
+    first = [(f.yaw, f.pitch) for f in h.blackboard("/perception/frames")]
+    end = h.driver.head()
+    h.tick_until(lambda h: h.status("LookAround") == S, max_ticks=400)
+    second = [(f.yaw, f.pitch) for f in h.blackboard("/perception/frames")]
+    # the head stays where the first scan ended and the second scan starts there
+    assert first[-1] == pytest.approx(end)
+    assert second == first[::-1]
 
 
 def test_pioneer_look_around_grabs_both_cameras_in_one_tick(harness) -> None:
@@ -271,9 +274,6 @@ def test_estimate_location_fails_without_detections(harness, small_map) -> None:
     assert h.blackboard(keys.ESTIMATE).reason == "no shared objects"
 
 
-@pytest.mark.xfail(strict=True, reason="bug: SearchSpace breaks ties at the ceil(L/4) cut by "
-                   "lower index, i.e. behind on the route: on a 16-location three-row field the "
-                   "location ahead is never searched and the estimate freezes")
 def test_pruned_search_reaches_the_location_ahead(small_world) -> None:
     # The small path with a 0.5 m field: 5 stations x 3 rows + 1 target = 16 locations, so
     # ceil(16 / 4) = 4 are searched; a centre location has 4 neighbours at 0.5 m.
@@ -295,7 +295,7 @@ def estimate(is_target: bool, shared: int = 20) -> Estimate:
 
 
 def test_at_target_needs_consecutive_fresh_target_estimates(harness) -> None:
-    h = harness(tree({"AtTarget": {}}))  # Nao: confirm 2, min_shared 3
+    h = harness(tree({"AtTarget": {"depth": 0.0}}))  # Nao: confirm 2, min_shared 3
     script = [
         (None, F, "0/2"),                  # tick 1: no estimate yet -> FAILURE
         (estimate(True), F, "1/2"),        # tick 2: a target estimate -> FAILURE (1 of 2)
@@ -311,11 +311,27 @@ def test_at_target_needs_consecutive_fresh_target_estimates(harness) -> None:
             Blackboard.set(keys.ESTIMATE, value)
         h.tick()
         expect(h, tick, AtTarget=status)
-        assert h.node("AtTarget").feedback_message == f"{streak} target estimates"
+        assert h.node("AtTarget").feedback_message.startswith(f"{streak} target estimates")
+
+
+def test_at_target_needs_depth_inside_the_target_region(harness) -> None:
+    h = harness(tree({"AtTarget": {}}))  # Nao: confirm 2, depth 0.4 m of odometry
+    # ticks 1-2: two fresh target estimates while standing still -> FAILURE (0 m inside)
+    for tick in (1, 2):
+        Blackboard.set(keys.ESTIMATE, estimate(True))
+        h.tick()
+        expect(h, tick, AtTarget=F)
+    assert h.node("AtTarget").feedback_message.endswith("0.00/0.40 m inside")
+    h.driver.sim.walk(0.45)
+    h.tick_until(lambda h: not h.driver.sim.busy(), max_ticks=200)
+    # next tick: a third fresh target estimate after walking 0.45 m -> SUCCESS
+    Blackboard.set(keys.ESTIMATE, estimate(True))
+    h.tick()
+    assert h.status("AtTarget") == S, h.draw()
 
 
 def test_pioneer_at_target_needs_four(harness) -> None:
-    h = harness(tree({"AtTarget": {}}, "pioneer"))
+    h = harness(tree({"AtTarget": {"depth": 0.0}}, "pioneer"))
     # ticks 1-3: FAILURE (1/4 .. 3/4); tick 4: SUCCESS
     for tick in range(1, 5):
         Blackboard.set(keys.ESTIMATE, estimate(True))

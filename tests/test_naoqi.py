@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from py_trees.common import Status
 
 qi = pytest.importorskip("qi")
 
@@ -264,7 +265,8 @@ def test_ctrl_c_mid_walk_stops_the_served_robot(server: NaoqiServer, small_world
     driver = NaoqiDriver(driver_url(server))
 
     def interrupt_while_walking(session) -> None:
-        if math.isfinite(server.sim.motion.time_to_change()):  # a walk or turn under way
+        stepping = [n for n in session.root.iterate() if n.name == "StepForward"]
+        if stepping[0].status == Status.RUNNING:  # a walk was commanded this tick
             raise KeyboardInterrupt
 
     report = run_tree(TREE, small_world, orb_map, driver=driver,

@@ -42,8 +42,8 @@ def test_first_all_then_a_quarter_nearest() -> None:
 def test_target_among_nearest_adds_half_and_all_targets() -> None:
     space = SearchSpace(line({13, 19}))
     # Nearest 5 of 11: 9..13 holds target 13 -> nearest 10 of 11: 11, 10, 12, 9, 13, 8, 14,
-    # 7, 15 and (tie 6 / 16 at 5 m -> lower index) 6; plus every target (19).
-    assert space.candidates(at(11)) == [6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 19]
+    # 7, 15 and both of 6 / 16, tied at 5 m with the tenth; plus every target (19).
+    assert space.candidates(at(11)) == [6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 19]
     assert space.candidates(at(8)) == [6, 7, 8, 9, 10]   # no target within the nearest 5
 
 
@@ -56,7 +56,7 @@ def test_objects_of_the_candidates() -> None:
 
 def test_fractions_and_bad_input() -> None:
     space = SearchSpace(line(set()), fraction=0.1)
-    assert space.candidates(at(10)) == [9, 10]
+    assert space.candidates(at(10)) == [9, 10, 11]      # 9 and 11 tie for the second place
     small = SearchSpace(line(set())[:3])                 # ceil(3 / 4) = 1: only the estimate
     assert small.candidates(at(1)) == [1]
     with pytest.raises(ValueError, match="not in the search space"):

@@ -36,12 +36,13 @@ def test_run_stops_the_robot_on_interrupt_and_on_faults(harness, fault: BaseExce
                                                         failure: str) -> None:
     h = harness(walker())
 
-    def strike(tree) -> None:  # mid-step (a step lasts 50 ticks), the next busy() fails
+    def strike(tree) -> None:  # after tick 11 (py_trees counts it after the handlers)
         if tree.count == 10:
             h.driver.faults["busy"] = fault
 
     h.session.tree.add_post_tick_handler(strike)
     outcome = h.session.run(max_steps=5)
+    # Mid-step (a step lasts 50 ticks) busy() fails in tick 12: 11 ticks completed.
     assert (outcome.stopped, outcome.failure, outcome.ticks, outcome.steps) == (
         False, failure, 11, 0)
     assert h.driver.calls[-1] == "stop"
@@ -51,9 +52,19 @@ def test_run_stops_the_robot_on_interrupt_and_on_faults(harness, fault: BaseExce
     assert h.true_pose == pose
 
 
-@pytest.mark.xfail(strict=True, reason="bug: Session.halt calls BehaviourTree.interrupt(), "
-                   "which in py_trees 2.6 only ends tick_tock(); running leaves are never "
-                   "stopped (terminate(INVALID) does not run, statuses stay RUNNING)")
+def test_camera_fault_ends_the_run_with_the_robot_stopped(harness) -> None:
+    h = harness({"embodiment": "nao", "root": {"LookAround": {}}})
+    h.driver.faults["capture"] = DriverError("camera 'top' returned no image")
+    outcome = h.session.run()
+    # ticks 1-20 move the head to the first view; the capture in tick 21 fails, so 20 ticks
+    # were completed
+    assert (outcome.stopped, outcome.failure, outcome.ticks) == (
+        False, "DriverError: camera 'top' returned no image", 20)
+    calls = h.driver.calls
+    assert calls[-1] == "stop" and "capture" in calls[-3:]  # the failed capture, then stops
+    assert not h.driver.sim.busy()
+
+
 def test_halt_stops_the_running_leaves(harness) -> None:
     h = harness(walker())
     # ticks 1-3: Walk RUNNING, StepForward RUNNING
@@ -113,9 +124,6 @@ def test_trace_records_every_tick_as_json(small_world) -> None:
     assert next_step["statuses"] == {"Walk": "RUNNING", "Walk/StepForward": "RUNNING"}
 
 
-@pytest.mark.xfail(strict=True, reason="bug: TraceRecorder reads tree.count before py_trees "
-                   "increments it, so the first tick's record (and the debugger) says tick 0 "
-                   "while Outcome.ticks counts it as 1")
 def test_trace_numbers_ticks_from_one(small_world) -> None:
     stream = io.StringIO()
     session = Session(build_tree(walker(), REGISTRIES), SimDriver(small_world, "nao"), None,

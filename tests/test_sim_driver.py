@@ -138,7 +138,7 @@ def test_head_is_clamped_to_limits() -> None:
     nao = SimDriver(ROOM, NAO)
     nao.set_head(3.0, -1.0)
     wait_until_idle(nao)
-    assert nao.head() == pytest.approx((math.radians(119.5), math.radians(-38.5)))
+    assert nao.head() == pytest.approx((math.radians(119.5), math.radians(-29.5)))
     pioneer = SimDriver(ROOM, PIONEER)
     pioneer.set_head(0.5, 0.2)  # a Pioneer has no head
     assert pioneer.head() == (0.0, 0.0) and not pioneer.busy()

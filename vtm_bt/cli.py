@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from vtm_bt.errors import InputError, VtmError
+from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
 from vtm_bt.jobs import lookup, run_tree, teach_map
@@ -257,6 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
     wv.add_argument("--camera")
     wv.add_argument("-o", "--output", default="view.png")
     wv.set_defaults(func=cmd_world_view)
+
+    add_experiment_parser(sub)
 
     dm = sub.add_parser("demo", help="teach the lounge with the Nao and run it")
     dm.add_argument("-o", "--output", default="vtm-bt-demo")

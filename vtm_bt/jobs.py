@@ -30,7 +30,7 @@ from vtm_bt.progress import Progress
 from vtm_bt.report import build_report
 from vtm_bt.runner import Session
 from vtm_bt.trees.loader import load_tree
-from vtm_bt.vision.features import make_backend
+from vtm_bt.vision.features import parse_backend
 from vtm_bt.world.free_space import free_space
 from vtm_bt.world.loader import load_world
 from vtm_bt.world.spec import WorldSpec
@@ -54,7 +54,7 @@ def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
     world = world_file if isinstance(world_file, WorldSpec) else load_world(world_file)
     path = lookup(world.path, path_name, "--path")
     emb = lookup(embodiment, embodiment_name, "--embodiment")
-    backend = make_backend(features)
+    backend = parse_backend(features)
     locations = training_locations(path, keep=free_space(world, emb.robot.radius + 0.05))
     driver = SimDriver(world, emb.robot, seed=seed)
     stops = len(route_poses(path.route, 2 * emb.step))

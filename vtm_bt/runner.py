@@ -47,7 +47,8 @@ class Session:
 
     def __init__(self, loaded: LoadedTree, driver: Driver, navigation: Navigation | None,
                  tick_period: float = 0.1, trace: IO[str] | None = None) -> None:
-        Blackboard.clear()
+        for key in list(Blackboard.storage):  # values of an earlier run; keep the clients
+            Blackboard.unset(key)
         for key, value in loaded.blackboard.items():
             Blackboard.set(key, value)
         self.loaded = loaded
@@ -117,6 +118,6 @@ class Session:
     def halt(self) -> None:
         """Interrupt the tree (running leaves stop their motion) and stop the robot."""
         try:
-            self.tree.interrupt()
+            self.tree.root.stop(py_trees.common.Status.INVALID)
         finally:
             self.driver.stop()

@@ -110,7 +110,7 @@ class TraceRecorder:
             self.true_path.append(truth)
         self.odometry_path.append(odometry)
         self.last = {
-            "tick": tree.count,
+            "tick": tree.count + 1,  # py_trees counts the tick after post-tick handlers
             "time": round(self.driver.now(), 3),
             "true_pose": pose_or_none(truth),
             "odometry": pose_or_none(odometry),

@@ -95,7 +95,7 @@ NAO = RobotSpec(
                     fov=math.radians(60), rays=7, min_range=0.25, max_range=2.55),
     ),
     head_yaw_limits=(math.radians(-119.5), math.radians(119.5)),
-    head_pitch_limits=(math.radians(-38.5), math.radians(29.5)),
+    head_pitch_limits=(math.radians(-29.5), math.radians(38.5)),  # NAOqi: -38.5 up..29.5 down
     head_speed=math.radians(120.0),
     settle_s=0.5,
     walk_speed=0.1,

@@ -44,10 +44,14 @@ class SearchSpace:
         self._targets = {i for i, loc in self._locations.items() if loc.is_target}
 
     def _nearest(self, index: int, count: int) -> list[int]:
+        """The ``count`` locations nearest to ``index`` (metres), and every location tied with
+        the last of them: cutting a tie by index would drop the location ahead on a route
+        laid out on a grid."""
         centre = self._locations[index].pose
-        order = sorted(self._locations,
-                       key=lambda i: (centre.distance_to(self._locations[i].pose), i))
-        return order[:count]
+        dist = {i: centre.distance_to(loc.pose) for i, loc in self._locations.items()}
+        order = sorted(dist, key=lambda i: (dist[i], i))
+        cut = dist[order[min(count, len(order)) - 1]] + 1e-9
+        return [i for i in order if dist[i] <= cut]
 
     def candidates(self, last: Estimate | None) -> list[int]:
         """Location indices to compare, ascending.

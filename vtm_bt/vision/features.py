@@ -174,6 +174,34 @@ def make_backend(name: str, **params: Param) -> FeatureBackend:
     return _CLASSES[key](**params)
 
 
+def parse_backend(spec: str) -> FeatureBackend:
+    """A backend from a command-line spec: ``NAME`` or ``NAME:KEY=VALUE,...``, e.g.
+    ``sift:scale=0.5,nfeatures=800``. Values are read as int, float, true/false or text.
+
+    Raises:
+        VtmError: for a malformed spec, or as :func:`make_backend`.
+    """
+    name, _, rest = spec.partition(":")
+    params: dict[str, Param] = {}
+    for item in filter(None, rest.split(",")):
+        key, eq, text = item.partition("=")
+        if not eq or not key.strip():
+            raise VtmError(f"feature spec {spec!r}: expected NAME:KEY=VALUE,..., got {item!r}")
+        params[key.strip()] = _value(text.strip())
+    return make_backend(name, **params)
+
+
+def _value(text: str) -> Param:
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def backend_from_config(config: FeatureConfig) -> FeatureBackend:
     """The backend a map's models were built with (its name and stored parameters)."""
     return make_backend(config.name, **config.params)

@@ -68,6 +68,10 @@ class ModelMatch:
     inliers: int
 
 
+RNG_SEED = 12345
+"""Seed of OpenCV's global RNG before index building and matching, for reproducible runs."""
+
+
 class ModelBank:
     """All object models in one nearest-neighbour index.
 
@@ -134,6 +138,7 @@ class ModelBank:
 
     def _build(self) -> object:
         self.builds += 1
+        cv2.setRNGSeed(RNG_SEED)  # FLANN's randomised trees and LSH tables: reproducible
         if not self.binary:
             return cv2.flann_Index(self._data, {"algorithm": _FLANN_KDTREE, "trees": 4})
         if self.binary_index == "lsh":
@@ -203,6 +208,7 @@ class ModelBank:
         Raises:
             VtmError: when the descriptors do not fit the bank (another feature backend).
         """
+        cv2.setRNGSeed(RNG_SEED)  # RANSAC sampling: the same frame gives the same detections
         if min_matches < 1:
             raise ValueError(f"min_matches must be at least 1, got {min_matches}")
         if self.index is None or len(descriptors) == 0:
