@@ -17,11 +17,13 @@ class ObstacleAvoid(Leaf):
 
     Fails at once when the way is clear, so a selector moves on to the visual step. When
     something is near it first stops and waits up to ``wait`` seconds (driver clock) for it to
-    go away - a person crossing the path usually does; if it stays, it backs off after a bump,
-    turns ``turn`` degrees away from the nearer side (sensors with a positive mount yaw are on
-    the left) and walks ``clearance`` metres. RUNNING throughout, SUCCESS when done. An evasion
-    moves the robot off its visual chain, so it also asks the next localisation to search
-    every location (/localisation/objects = None). A preempted evasion stops the robot.
+    go away - a person crossing the path usually does (after a bump it backs off instead). If
+    it stays, the robot turns in ``turn``-degree steps away from the side that was nearer
+    (sensors with a positive mount yaw are on the left), always the same way, until every
+    sensor reads at least ``range`` (at most a full circle), then walks ``clearance`` metres.
+    RUNNING throughout, SUCCESS when done. An evasion moves the robot off its visual chain, so
+    it also asks the next localisation to search every location (/localisation/objects =
+    None). A preempted evasion stops the robot.
     """
 
     KEYS = {keys.NEAREST: Access.WRITE, keys.AVOIDING: Access.WRITE, keys.OBJECTS: Access.WRITE}
@@ -41,15 +43,17 @@ class ObstacleAvoid(Leaf):
         self.bb.set(keys.AVOIDING, False)
 
     def initialise(self) -> None:
-        self._plan: list[tuple[str, float]] = []
-        self._waiting_since: float | None = None
+        self._phase = "clear"  # wait -> back -> turn (repeated) -> walk -> done
+        self._waiting_since = 0.0
+        self._direction = 1.0
+        self._turns = 0
 
     def update(self) -> Status:
         readings = self.driver.ranges()
         nearest = min(readings.values(), default=math.inf)
         self.bb.set(keys.NEAREST, nearest)
         blocked = nearest < self.range
-        if self.status != Status.RUNNING:  # a fresh look
+        if self._phase == "clear":  # a fresh look
             bumped = self.driver.bumped()
             if not blocked and not bumped:
                 self.bb.set(keys.AVOIDING, False)
@@ -57,45 +61,43 @@ class ObstacleAvoid(Leaf):
             self.driver.stop()
             self.bb.set(keys.AVOIDING, True)
             self.bb.set(keys.OBJECTS, None)
-            if bumped:
-                self._plan = self._evasion(readings, bumped=True)
-            else:
-                self._waiting_since = self.driver.now()
+            self._direction = self._away(readings)
+            self._phase = "back" if bumped else "wait"
+            self._waiting_since = self.driver.now()
             self.feedback_message = f"obstacle at {nearest:.2f} m{' (bumped)' if bumped else ''}"
-        if self._waiting_since is not None:
+        if self.driver.busy():
+            return Status.RUNNING
+        if self._phase == "wait":
             if not blocked:
                 return self._done("the way cleared")
             if self.driver.now() - self._waiting_since < self.wait:
                 return Status.RUNNING
-            self._waiting_since = None
-            self._plan = self._evasion(readings, bumped=False)
-        return self._continue(readings)
+            self._phase = "turn"
+        if self._phase == "back":
+            self.driver.walk(-self.back_off)
+            self._phase = "turn"
+            return Status.RUNNING
+        if self._phase == "turn":
+            if blocked and self._turns < round(2 * math.pi / self.turn):
+                self.driver.turn(self._direction * self.turn)  # keep one direction: no dithering
+                self._turns += 1
+                return Status.RUNNING
+            self._phase = "walk"
+            if not blocked:
+                self.driver.walk(self.clearance)
+                return Status.RUNNING
+        return self._done("evaded" if not blocked else "boxed in: tried every direction")
 
-    def _evasion(self, readings: dict[str, float], bumped: bool) -> list[tuple[str, float]]:
+    def _away(self, readings: dict[str, float]) -> float:
+        """+1 (turn left, CCW) when the nearer reading is on the right, else -1."""
         left = min((v for k, v in readings.items() if k in self._left), default=math.inf)
         right = min((v for k, v in readings.items() if k not in self._left), default=math.inf)
-        away = -self.turn if left < right else self.turn  # nearer on the left: turn right
-        plan = [("walk", -self.back_off)] if bumped else []
-        return [*plan, ("turn", away), ("walk", self.clearance)]
-
-    def _continue(self, readings: dict[str, float]) -> Status:
-        if self.driver.busy():
-            return Status.RUNNING
-        if not self._plan:
-            return self._done("evaded")
-        kind, amount = self._plan.pop(0)
-        if kind == "walk" and amount > 0 and min(readings.values(), default=math.inf) < self.range:
-            self._plan = self._evasion(readings, False)[-2:]  # still blocked: turn again
-            kind, amount = self._plan.pop(0)
-        if kind == "walk":
-            self.driver.walk(amount)
-        else:
-            self.driver.turn(amount)
-        return Status.RUNNING
+        return -1.0 if left < right else 1.0
 
     def _done(self, why: str) -> Status:
         self.bb.set(keys.AVOIDING, False)
         self.feedback_message = why
+        self._phase = "clear"
         return Status.SUCCESS
 
     def terminate(self, new_status: Status) -> None:

@@ -212,7 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--embodiment")
     r.add_argument("--start")
     r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--max-steps", type=int, default=200)
+    r.add_argument("--max-steps", type=int, help="default: three times the route's steps")
     r.add_argument("--report")
     r.add_argument("--plot")
     r.add_argument("--trace")

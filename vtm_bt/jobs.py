@@ -27,13 +27,13 @@ from vtm_bt.mapping.teach import route_poses, teach
 from vtm_bt.navigation import Navigation
 from vtm_bt.plot import plot_run
 from vtm_bt.progress import Progress
-from vtm_bt.report import build_report
+from vtm_bt.report import build_report, route_length
 from vtm_bt.runner import Session
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.vision.features import parse_backend
 from vtm_bt.world.free_space import free_space
 from vtm_bt.world.loader import load_world
-from vtm_bt.world.spec import WorldSpec
+from vtm_bt.world.spec import PathSpec, WorldSpec
 
 
 def lookup(fn: Callable[[Any], Any], name: Any, option: str) -> Any:
@@ -75,7 +75,7 @@ def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
 def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              map_file: str | Path | TaughtMap, *, driver: Driver | None = None,
              embodiment_name: str | None = None,
-             start: Pose | None = None, seed: int = 0, max_steps: int = 200,
+             start: Pose | None = None, seed: int = 0, max_steps: int | None = None,
              report_file: str | Path | None = None, plot_file: str | Path | None = None,
              trace_file: str | Path | None = None, display: bool = False,
              driver_options: dict[str, Any] | None = None,
@@ -86,6 +86,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         world_file: the world (needed for the simulator; for a robot driver it only gives the
             target circle of the report, and may be None).
         driver: a robot driver (NAOqi, ARCOS); None runs the simulator on ``world_file``.
+        max_steps: visual steps before giving up; None: three times the steps of the route.
         driver_options: extra SimDriver arguments (``lighting``, ``camera_noise``).
         on_tick: called after every tick with the session (experiments use it to kidnap the
             robot or change the world mid-run).
@@ -115,7 +116,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
             session.tree.add_post_tick_handler(_display_tick)
         if on_tick:
             session.tree.add_post_tick_handler(lambda _tree: on_tick(session))
-        outcome = session.run(max_steps=max_steps)
+        outcome = session.run(max_steps=max_steps or step_budget(path, emb.step))
         report = build_report(outcome, driver, path, taught, start, embodiment=emb.name,
                               tree=tree_file,
                               world=(world.source or world.name) if world else "-",
@@ -132,6 +133,11 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     if plot_file and world is not None and path is not None:
         write_image(plot_file, plot_run(world, path, taught, session.recorder))
     return report
+
+
+def step_budget(path: PathSpec | None, step: float) -> int:
+    """Default step budget: three times the steps the route takes (400 without a path)."""
+    return int(3 * route_length(path) / step) + 20 if path is not None else 400
 
 
 def _display_tick(tree: py_trees.trees.BehaviourTree) -> None:

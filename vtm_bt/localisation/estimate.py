@@ -17,6 +17,13 @@ A guard against a location winning on very few shared objects: a location is eli
 shares at least ``min_shared`` objects and at least ``min_shared_fraction`` of the largest
 shared-object count over the candidates. ``min_shared=1, min_shared_fraction=0`` is the thesis.
 
+An extra property, ``"bearing"``, measures where the robot stands from the objects' bearings
+without depending on its heading: for one location, the bearing differences
+(body_x now - body_x stored) of the shared objects are all equal to the heading error when the
+robot stands exactly there; standing elsewhere spreads them (parallax). The bearing component of
+each object is its difference minus the circular mean of the location's differences (radians,
+times ``bearing_weight``). It is not one of the thesis' properties; choose it explicitly.
+
 Ties on distance: the location sharing more objects wins, then the lower location index.
 """
 
@@ -36,6 +43,9 @@ DEFAULT_PROPERTIES: tuple[str, ...] = ("cov_x", "cov_y", "cov_xy")
 """Section 4.3.5.1: the covariance entries only (angles mislead near turns)."""
 
 SCALES: tuple[str, ...] = ("raw", "log")
+
+BEARING = "bearing"
+"""The heading-free bearing residual (see the module docstring); not a Detection field."""
 
 COV_FLOOR_PX2 = 1.0
 """Variances below one square pixel are clamped before the log (sub-pixel spread means nothing)."""
@@ -78,16 +88,20 @@ def _check(properties: Sequence[str], scale: str) -> None:
         raise ValueError(f"scale must be one of {SCALES}, not {scale!r}")
     if not properties:
         raise ValueError("at least one property is needed")
-    unknown = [p for p in properties if p not in PROPERTY_NAMES]
+    unknown = [p for p in properties if p not in (*PROPERTY_NAMES, BEARING)]
     if unknown:
-        raise ValueError(f"unknown properties {unknown}; known: {PROPERTY_NAMES}")
+        raise ValueError(f"unknown properties {unknown}; known: {(*PROPERTY_NAMES, BEARING)}")
 
 
 def _vectors(detections: Sequence[Detection], properties: Sequence[str],
              scale: str) -> np.ndarray:
     """(len(detections), len(properties)) property vectors in the chosen scale."""
-    fields = list(dict.fromkeys(
-        [*properties, *(("cov_x", "cov_y") if scale == "log" else ())]))
+    wanted = set(properties) - {BEARING}
+    if BEARING in properties:
+        wanted.add("body_x")
+    if scale == "log":
+        wanted |= {"cov_x", "cov_y"}
+    fields = [f for f in PROPERTY_NAMES if f in wanted]
     raw = np.array([attrgetter(*fields)(d) for d in detections],
                    dtype=float).reshape(len(detections), len(fields))
     col = {name: raw[:, i] for i, name in enumerate(fields)}
@@ -97,6 +111,8 @@ def _vectors(detections: Sequence[Detection], properties: Sequence[str],
         if "cov_xy" in col:
             col["cov_xy"] = np.clip(col["cov_xy"] / np.sqrt(var_x * var_y), -1.0, 1.0)
         col["cov_x"], col["cov_y"] = np.log(var_x), np.log(var_y)
+    if BEARING in properties:
+        col[BEARING] = col["body_x"]
     return np.stack([col[p] for p in properties], axis=1)
 
 
@@ -116,6 +132,8 @@ def property_vector(detection: Detection, properties: Sequence[str] = DEFAULT_PR
         ValueError: an unknown property or scale.
     """
     _check(properties, scale)
+    if BEARING in properties:
+        raise ValueError("the bearing residual compares a location, not one detection")
     return _vectors([detection], properties, scale)[0]
 
 
@@ -127,7 +145,8 @@ def _not_enough(reason: str, candidates: int,
 def estimate_location(detections: Sequence[Detection], locations: Sequence[Location],
                       candidates: Collection[int] | None = None,
                       properties: Sequence[str] = DEFAULT_PROPERTIES, scale: str = "log",
-                      min_shared: int = 2, min_shared_fraction: float = 0.5) -> Estimate:
+                      min_shared: int = 2, min_shared_fraction: float = 0.5,
+                      bearing_weight: float = 2.0) -> Estimate:
     """The stored location nearest the current detections (eq. 4.7), with a shared-object guard.
 
     Args:
@@ -140,6 +159,7 @@ def estimate_location(detections: Sequence[Detection], locations: Sequence[Locat
         min_shared: a location must share at least this many objects to win (1 = thesis).
         min_shared_fraction: ... and at least this fraction of the largest shared count among
             the candidates (0 = thesis).
+        bearing_weight: scale of the ``"bearing"`` residual (per radian), when it is chosen.
 
     Returns:
         The estimate; ``location`` None with the reason when there is not enough information.
@@ -178,10 +198,16 @@ def estimate_location(detections: Sequence[Detection], locations: Sequence[Locat
             stored.extend(loc.detections[m] for m in shared)
     if not compared:
         return _not_enough("no shared objects", len(chosen))
-    per_object = np.linalg.norm(now_vectors[current_rows] - _vectors(stored, properties, scale),
-                                axis=1)
     counts = np.array([n for _, n in compared])
-    means = np.add.reduceat(per_object, np.cumsum(counts) - counts) / counts
+    starts = np.cumsum(counts) - counts
+    diff = now_vectors[current_rows] - _vectors(stored, properties, scale)
+    if BEARING in properties:
+        col = list(properties).index(BEARING)
+        turn = np.angle(np.exp(1j * diff[:, col]))  # wrapped bearing differences
+        mean = np.angle(np.add.reduceat(np.exp(1j * turn), starts))  # per-location heading
+        diff[:, col] = bearing_weight * np.angle(np.exp(1j * (turn - np.repeat(mean, counts))))
+    per_object = np.linalg.norm(diff, axis=1)
+    means = np.add.reduceat(per_object, starts) / counts
     scored = [(i, float(d), n) for (i, n), d in zip(compared, means, strict=True)]
 
     most = max(s for _, _, s in scored)
