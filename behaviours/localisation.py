@@ -10,7 +10,7 @@ from behaviours import keys
 from behaviours.base import Leaf, resource
 from vtm_bt.drivers.base import Driver
 from vtm_bt.geometry import Pose
-from vtm_bt.localisation.estimate import Estimate, estimate_location
+from vtm_bt.localisation.estimate import DEFAULT_PROPERTIES, Estimate, estimate_location
 from vtm_bt.navigation import Navigation
 
 
@@ -27,7 +27,8 @@ class EstimateLocation(Leaf):
 
     Args:
         prune: use the search-space pruning of section 5.3.2.
-        properties: detection properties compared (default: the covariance entries).
+        properties: detection properties compared (default: the covariance entries; the
+            embodiments may add the heading-free "bearing" residual).
         scale: "log" (log-covariances, correlation; the default) or "raw" (the thesis' px^2).
         min_shared: objects a location must share with the detections to be considered.
         min_shared_fraction: a candidate must share at least this fraction of the objects that
@@ -44,7 +45,7 @@ class EstimateLocation(Leaf):
                  min_shared_fraction: float = 0.5, min_coverage: float = 0.3) -> None:
         super().__init__(name)
         self.prune = prune
-        self.properties = tuple(properties or ("cov_x", "cov_y", "cov_xy"))
+        self.properties = tuple(properties or DEFAULT_PROPERTIES)
         self.scale = scale
         self.min_shared = min_shared
         self.min_shared_fraction = min_shared_fraction

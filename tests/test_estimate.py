@@ -155,3 +155,23 @@ def test_bad_input() -> None:
         estimate_location([det(0, 1, 1), det(0, 2, 2)], LOCATIONS)
     with pytest.raises(ValueError, match="min_shared"):
         estimate_location(NOW, LOCATIONS, min_shared=0)
+
+
+def test_bearing_residual_is_heading_free_and_worked_by_hand() -> None:
+    # Now: two objects at body_x 0.2 and -0.1 rad, equal covariances everywhere.
+    now = [det(0, 100, 100, body_x=0.2), det(1, 100, 100, body_x=-0.1)]
+    # A: stored bearings 0.1, -0.2: both differences are 0.1 (the robot only turned) -> 0.
+    # B: stored 0.1, -0.3: differences 0.1, 0.2, mean 0.15 -> residuals -0.05, +0.05, times
+    #    the weight 2 -> 0.1 each -> eq. 4.7 mean 0.1.
+    a = loc(0, det(0, 100, 100, body_x=0.1), det(1, 100, 100, body_x=-0.2))
+    b = loc(1, det(0, 100, 100, body_x=0.1), det(1, 100, 100, body_x=-0.3))
+    e = estimate_location(now, [b, a], properties=("cov_x", "bearing"), bearing_weight=2.0)
+    assert e.location == 0 and e.distance == pytest.approx(0.0, abs=1e-12)
+    assert e.ranking[1] == (1, pytest.approx(0.1), 2)
+    # Turning the robot (all bearings shifted, across the +-pi wrap too) changes nothing.
+    turned = [det(0, 100, 100, body_x=0.2 + 3.0), det(1, 100, 100, body_x=-0.1 + 3.0)]
+    again = estimate_location(turned, [b, a], properties=("cov_x", "bearing"),
+                              bearing_weight=2.0)
+    assert again.ranking[1][1] == pytest.approx(0.1)
+    with pytest.raises(ValueError):
+        property_vector(now[0], ("bearing",))

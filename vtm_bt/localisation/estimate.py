@@ -146,7 +146,7 @@ def estimate_location(detections: Sequence[Detection], locations: Sequence[Locat
                       candidates: Collection[int] | None = None,
                       properties: Sequence[str] = DEFAULT_PROPERTIES, scale: str = "log",
                       min_shared: int = 2, min_shared_fraction: float = 0.5,
-                      bearing_weight: float = 2.0) -> Estimate:
+                      bearing_weight: float = 4.0) -> Estimate:
     """The stored location nearest the current detections (eq. 4.7), with a shared-object guard.
 
     Args:
