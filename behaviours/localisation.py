@@ -85,29 +85,33 @@ class AtTarget(Leaf):
 
     One lucky estimate must not stop the robot, and the first target estimate comes as the
     robot reaches the rim of the target region (estimates err by about the field spacing), so
-    arrival needs ``confirm`` consecutive target estimates, each sharing at least
-    ``min_shared`` objects with its location, over at least ``depth`` metres of odometry since
-    the first of them. Fails otherwise (the tree goes on stepping).
+    arrival needs ``confirm`` target estimates, each sharing at least ``min_shared`` objects
+    with its location, over at least ``depth`` metres of odometry since the first of them; up
+    to ``misses`` non-target estimates in a row are tolerated inside the streak (a robot that
+    estimates every 5 cm sees the odd non-target one). Fails otherwise (the tree goes on).
 
     Args:
-        confirm: consecutive target estimates needed.
+        confirm: target estimates needed in the streak.
         min_shared: objects each confirming estimate must share with its location.
         depth: metres walked (odometry) since the first target estimate of the streak.
+        misses: consecutive non-target estimates that do not yet break the streak.
     """
 
     KEYS = {keys.ESTIMATE: Access.READ}
 
     def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3,
-                 depth: float = 0.4) -> None:
+                 depth: float = 0.4, misses: int = 0) -> None:
         super().__init__(name)
         self.confirm = confirm
         self.min_shared = min_shared
         self.depth = depth
+        self.misses = misses
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
         self._seen: Estimate | None = None
         self._streak = 0
+        self._missed = 0
         self._entered: Pose | None = None
 
     def update(self) -> Status:
@@ -116,10 +120,13 @@ class AtTarget(Leaf):
             self._seen = estimate
             if estimate.is_target and estimate.shared >= self.min_shared:
                 self._streak += 1
+                self._missed = 0
                 if self._entered is None:
                     self._entered = self.driver.odometry()
+            elif self._streak and self._missed < self.misses:
+                self._missed += 1
             else:
-                self._streak, self._entered = 0, None
+                self._streak, self._missed, self._entered = 0, 0, None
         walked = self._entered.distance_to(self.driver.odometry()) if self._entered else 0.0
         self.feedback_message = (f"{self._streak}/{self.confirm} target estimates, "
                                  f"{walked:.2f}/{self.depth:.2f} m inside")

@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("world")
     t.add_argument("--path")
     t.add_argument("--embodiment", default="nao")
-    t.add_argument("--features", default="sift")
+    t.add_argument("--features", default="orb", help="NAME or NAME:KEY=VALUE,... (default orb)")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("-o", "--output", required=True)
     t.set_defaults(func=cmd_teach)
@@ -263,7 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     dm = sub.add_parser("demo", help="teach the lounge with the Nao and run it")
     dm.add_argument("-o", "--output", default="vtm-bt-demo")
-    dm.add_argument("--features", default="sift")
+    dm.add_argument("--features", default="orb")
     dm.add_argument("--seed", type=int, default=1)
     dm.set_defaults(func=cmd_demo)
     return p

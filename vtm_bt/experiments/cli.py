@@ -28,7 +28,7 @@ def add_experiment_parser(subparsers: Any) -> argparse.ArgumentParser:
     e.add_argument("--world", help="world file or shipped name (default: the experiment's)")
     e.add_argument("--path", help="path of the world (default: the experiment's / the only)")
     e.add_argument("--embodiment", default="nao")
-    e.add_argument("--features", default="sift")
+    e.add_argument("--features", default="orb")
     e.add_argument("--tree", help="tree file (default: trees/<embodiment>_navigate.yaml)")
     e.add_argument("--runs", type=int, help="runs (passes for experiments 1-2; per value "
                    "for studies)")

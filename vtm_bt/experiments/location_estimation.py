@@ -36,7 +36,7 @@ NEIGHBOURS = (0, 1, 2, 3, 4)
 
 
 def location_estimation(world: str = "maze9", path: str | None = "maze9", passes: int = 30,
-                        seed: int = 0, embodiment_name: str = "nao", features: str = "sift",
+                        seed: int = 0, embodiment_name: str = "nao", features: str = "orb",
                         subsets: tuple[str, ...] = tuple(SUBSETS), scale: str = "log",
                         words: int = 200, neighbours: tuple[int, ...] = NEIGHBOURS,
                         cache: str | None = None, workers: int | None = None,

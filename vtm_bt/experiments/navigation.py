@@ -204,7 +204,7 @@ def run_detail(report: dict[str, Any], spacing: float, threshold: int | None) ->
 
 
 def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 20,
-               seed: int = 0, path: str | None = None, features: str = "sift",
+               seed: int = 0, path: str | None = None, features: str = "orb",
                tree: str | None = None, max_steps: int | None = None,
                cache: str | None = None, workers: int | None = None,
                quiet: bool = False) -> dict[str, Any]:

@@ -171,7 +171,7 @@ def _summary(passes: list[dict[str, Any]], count: int) -> dict[str, Any]:
 
 def path_formation(world: str = "u_maze", paths: tuple[str, ...] = ("u6", "u11"),
                    runs: int = 10, seed: int = 0, embodiment_name: str = "nao",
-                   features: str = "sift", methods: tuple[str, ...] = METHODS,
+                   features: str = "orb", methods: tuple[str, ...] = METHODS,
                    offset: tuple[float, float] = (0.05, math.radians(5.0)),
                    restart: bool = False, cache: str | None = None,
                    workers: int | None = None, quiet: bool = False) -> dict[str, Any]:

@@ -120,7 +120,7 @@ def add_people(world: WorldSpec, path: PathSpec, count: int, seed: int,
 
 def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: int = 20,
           seed: int = 0, values: tuple[float, ...] | None = None, path: str | None = None,
-          features: str = "sift", tree: str | None = None, max_steps: int | None = None,
+          features: str = "orb", tree: str | None = None, max_steps: int | None = None,
           mode: str = "remove", cache: str | None = None, workers: int | None = None,
           quiet: bool = False) -> dict[str, Any]:
     """Run one study: ``runs`` runs per value, the convergence rate per value.
