@@ -86,7 +86,7 @@ class AtTarget(Leaf):
     One lucky estimate must not stop the robot, and the first target estimate comes as the
     robot reaches the rim of the target region (estimates err by about the field spacing), so
     arrival needs ``confirm`` target estimates, each sharing at least ``min_shared`` objects
-    with its location, over at least ``depth`` metres of odometry since the first of them; up
+    with its location, over at least ``depth`` metres of odometry path since the first; up
     to ``misses`` non-target estimates in a row are tolerated inside the streak (a robot that
     estimates every 5 cm sees the odd non-target one). Fails otherwise (the tree goes on).
 
@@ -112,23 +112,27 @@ class AtTarget(Leaf):
         self._seen: Estimate | None = None
         self._streak = 0
         self._missed = 0
-        self._entered: Pose | None = None
+        self._last_pose: Pose | None = None  # odometry at the previous update in a streak
+        self._walked = 0.0  # odometry path length since the streak's first target estimate
 
     def update(self) -> Status:
         estimate = self.read(keys.ESTIMATE)
+        if self._last_pose is not None:
+            here = self.driver.odometry()
+            self._walked += self._last_pose.distance_to(here)
+            self._last_pose = here
         if estimate is not None and estimate is not self._seen:
             self._seen = estimate
             if estimate.is_target and estimate.shared >= self.min_shared:
                 self._streak += 1
                 self._missed = 0
-                if self._entered is None:
-                    self._entered = self.driver.odometry()
+                if self._last_pose is None:
+                    self._last_pose = self.driver.odometry()
             elif self._streak and self._missed < self.misses:
                 self._missed += 1
             else:
-                self._streak, self._missed, self._entered = 0, 0, None
-        walked = self._entered.distance_to(self.driver.odometry()) if self._entered else 0.0
+                self._streak, self._missed, self._last_pose, self._walked = 0, 0, None, 0.0
         self.feedback_message = (f"{self._streak}/{self.confirm} target estimates, "
-                                 f"{walked:.2f}/{self.depth:.2f} m inside")
-        arrived = self._streak >= self.confirm and walked >= self.depth
+                                 f"{self._walked:.2f}/{self.depth:.2f} m inside")
+        arrived = self._streak >= self.confirm and self._walked >= self.depth
         return Status.SUCCESS if arrived else Status.FAILURE
