@@ -13,11 +13,14 @@ from vtm_bt.drivers.base import Driver
 
 
 class ObstacleAvoid(Leaf):
-    """Evade while a range sensor reads closer than ``range`` metres or the body bumped.
+    """Evade when the robot walks toward something closer than ``range`` metres, or bumped.
 
-    Fails at once when the way is clear, so a selector moves on to the visual step. When
-    something is near it first stops and waits up to ``wait`` seconds (driver clock) for it to
-    go away - a person crossing the path usually does (after a bump it backs off instead). If
+    Fails at once when the way is clear, so a selector moves on to the visual step. Something
+    near a robot that stands still (looking around, turning in place) is no danger and does not
+    interrupt it: a person passing by would otherwise restart the look-around again and again.
+    When the robot moves toward something near it first stops and waits up to ``wait``
+    seconds (driver clock) for it to go away - a person crossing the path usually does (after
+    a bump it backs off instead). If
     it stays, the robot turns in ``turn``-degree steps away from the side that was nearer
     (sensors with a positive mount yaw are on the left), always the same way, until every
     sensor reads at least ``range`` (at most a full circle), then walks ``clearance`` metres.
@@ -40,7 +43,15 @@ class ObstacleAvoid(Leaf):
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
         self._left = {s.name for s in self.driver.robot.ranges if s.yaw > 0}
+        self._was_at = self.driver.odometry()
         self.bb.set(keys.AVOIDING, False)
+
+    def _moving(self) -> bool:
+        """Whether the odometry position changed since the previous tick (more than 1 mm)."""
+        here = self.driver.odometry()
+        moved = here.distance_to(self._was_at) > 1e-3
+        self._was_at = here
+        return moved
 
     def initialise(self) -> None:
         self._phase = "clear"  # wait -> back -> turn (repeated) -> walk -> done
@@ -53,9 +64,10 @@ class ObstacleAvoid(Leaf):
         nearest = min(readings.values(), default=math.inf)
         self.bb.set(keys.NEAREST, nearest)
         blocked = nearest < self.range
+        moving = self._moving()
         if self._phase == "clear":  # a fresh look
             bumped = self.driver.bumped()
-            if not blocked and not bumped:
+            if not bumped and not (blocked and moving):
                 self.bb.set(keys.AVOIDING, False)
                 return Status.FAILURE
             self.driver.stop()

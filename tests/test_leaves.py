@@ -449,9 +449,10 @@ def test_obstacle_avoid_fails_when_clear(harness) -> None:
 
 def test_obstacle_avoid_waits_then_turns_away_from_the_near_side(harness) -> None:
     h = harness(tree({"ObstacleAvoid": {"wait": 1.02}}))
+    walking_into_it(h)
     start = h.true_pose
     h.driver.ranges_override = {"sonar_left": 0.3, "sonar_right": 2.0}
-    # tick 1: blocked at 0.3 m on the left: stop, wait -> RUNNING, avoiding, full search next
+    # tick 1: walking, blocked at 0.3 m on the left: stop, wait -> RUNNING, avoiding, full search
     # ticks 2-21: still blocked, waiting (up to 1.02 s) -> RUNNING
     for tick in range(1, 22):
         h.tick()
@@ -474,8 +475,25 @@ def test_obstacle_avoid_waits_then_turns_away_from_the_near_side(harness) -> Non
     assert h.true_pose.distance_to(start) == pytest.approx(0.15, rel=0.35)
 
 
+def walking_into_it(h) -> None:
+    """Start a walk outside the tree: ObstacleAvoid only acts on a robot that moves."""
+    h.driver.sim.walk(1.0)
+    h.driver.sim.advance(0.1)
+
+
+def test_obstacle_avoid_leaves_a_robot_that_stands_still_alone(harness) -> None:
+    h = harness(tree({"ObstacleAvoid": {}}))
+    h.driver.ranges_override = {"sonar_left": 0.3, "sonar_right": 0.3}
+    # ticks 1-3: something near, but the robot stands (looking around): FAILURE, no command
+    for tick in range(1, 4):
+        h.tick()
+        expect(h, tick, ObstacleAvoid=F)
+    assert not {"stop", "walk", "turn"} & set(h.driver.calls)
+
+
 def test_obstacle_avoid_succeeds_when_the_way_clears(harness) -> None:
     h = harness(tree({"ObstacleAvoid": {}}))
+    walking_into_it(h)
     h.driver.ranges_override = {"sonar_left": 2.0, "sonar_right": 0.3}
     # ticks 1-3: blocked, waiting -> RUNNING
     for tick in range(1, 4):
