@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from py_trees.common import Access, Status
 
 from behaviours import keys
@@ -11,6 +13,7 @@ from behaviours.base import Leaf, resource
 from vtm_bt.drivers.base import Driver
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import DEFAULT_PROPERTIES, Estimate, estimate_location
+from vtm_bt.mapping.model import Location
 from vtm_bt.navigation import Navigation
 
 
@@ -86,21 +89,23 @@ class AtTarget(Leaf):
     One lucky estimate must not stop the robot, and the first target estimate comes as the
     robot reaches the rim of the target region (estimates err by about the field spacing), so
     arrival needs ``confirm`` target estimates, each sharing at least ``min_shared`` objects
-    with its location, over at least ``depth`` metres of odometry path since the first; up
+    with its location, over an odometry path of at least ``depth`` times the target region's
+    radius (the largest distance of a target location from their centroid) since the first; up
     to ``misses`` non-target estimates in a row are tolerated inside the streak (a robot that
     estimates every 5 cm sees the odd non-target one). Fails otherwise (the tree goes on).
 
     Args:
         confirm: target estimates needed in the streak.
         min_shared: objects each confirming estimate must share with its location.
-        depth: metres walked (odometry) since the first target estimate of the streak.
+        depth: path walked (odometry) since the first target estimate of the streak, in
+            multiples of the target region's radius (so small target circles are not crossed).
         misses: consecutive non-target estimates that do not yet break the streak.
     """
 
     KEYS = {keys.ESTIMATE: Access.READ}
 
     def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3,
-                 depth: float = 0.4, misses: int = 0) -> None:
+                 depth: float = 0.83, misses: int = 0) -> None:
         super().__init__(name)
         self.confirm = confirm
         self.min_shared = min_shared
@@ -109,6 +114,8 @@ class AtTarget(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
+        nav: Navigation = resource(kwargs, "navigation", self)
+        self.depth_m = self.depth * target_radius(nav.taught.targets)
         self._seen: Estimate | None = None
         self._streak = 0
         self._missed = 0
@@ -133,6 +140,15 @@ class AtTarget(Leaf):
             else:
                 self._streak, self._missed, self._last_pose, self._walked = 0, 0, None, 0.0
         self.feedback_message = (f"{self._streak}/{self.confirm} target estimates, "
-                                 f"{self._walked:.2f}/{self.depth:.2f} m inside")
-        arrived = self._streak >= self.confirm and self._walked >= self.depth
+                                 f"{self._walked:.2f}/{self.depth_m:.2f} m inside")
+        arrived = self._streak >= self.confirm and self._walked >= self.depth_m
         return Status.SUCCESS if arrived else Status.FAILURE
+
+
+def target_radius(targets: Sequence[Location]) -> float:
+    """The largest distance (metres) of a target location from the targets' centroid; 0 with
+    fewer than two targets."""
+    if len(targets) < 2:
+        return 0.0
+    xy = np.array([[t.pose.x, t.pose.y] for t in targets])
+    return float(np.max(np.hypot(*(xy - xy.mean(axis=0)).T)))

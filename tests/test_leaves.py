@@ -294,8 +294,8 @@ def estimate(is_target: bool, shared: int = 20) -> Estimate:
     return Estimate(16, 0.3, is_target, shared, 19, "ok")
 
 
-def test_at_target_needs_consecutive_fresh_target_estimates(harness) -> None:
-    h = harness(tree({"AtTarget": {"depth": 0.0}}))  # Nao: confirm 2, min_shared 3
+def test_at_target_needs_consecutive_fresh_target_estimates(harness, small_map) -> None:
+    h = harness(tree({"AtTarget": {"depth": 0.0}}), taught=small_map)  # confirm 2, shared 3
     script = [
         (None, F, "0/2"),                  # tick 1: no estimate yet -> FAILURE
         (estimate(True), F, "1/2"),        # tick 2: a target estimate -> FAILURE (1 of 2)
@@ -314,24 +314,26 @@ def test_at_target_needs_consecutive_fresh_target_estimates(harness) -> None:
         assert h.node("AtTarget").feedback_message.startswith(f"{streak} target estimates")
 
 
-def test_at_target_needs_depth_inside_the_target_region(harness) -> None:
-    h = harness(tree({"AtTarget": {}}))  # Nao: confirm 2, depth 0.4 m of odometry
+def test_at_target_needs_depth_inside_the_target_region(harness, small_map) -> None:
+    # Nao: confirm 2, depth 0.83 target radii; the small map's targets lie within 0.4 m of
+    # their centroid (a 0.4 m grid in a 0.52 m circle) -> 0.332 m of odometry path
+    h = harness(tree({"AtTarget": {}}), taught=small_map)
     # ticks 1-2: two fresh target estimates while standing still -> FAILURE (0 m inside)
     for tick in (1, 2):
         Blackboard.set(keys.ESTIMATE, estimate(True))
         h.tick()
         expect(h, tick, AtTarget=F)
-    assert h.node("AtTarget").feedback_message.endswith("0.00/0.40 m inside")
-    h.driver.sim.walk(0.45)
+    assert h.node("AtTarget").feedback_message.endswith("0.00/0.33 m inside")
+    h.driver.sim.walk(0.4)
     h.tick_until(lambda h: not h.driver.sim.busy(), max_ticks=200)
-    # next tick: a third fresh target estimate after walking 0.45 m -> SUCCESS
+    # next tick: a third fresh target estimate after walking about 0.4 m -> SUCCESS
     Blackboard.set(keys.ESTIMATE, estimate(True))
     h.tick()
     assert h.status("AtTarget") == S, h.draw()
 
 
-def test_pioneer_at_target_needs_four(harness) -> None:
-    h = harness(tree({"AtTarget": {"depth": 0.0}}, "pioneer"))
+def test_pioneer_at_target_needs_four(harness, small_map) -> None:
+    h = harness(tree({"AtTarget": {"depth": 0.0}}, "pioneer"), taught=small_map)
     # ticks 1-3: FAILURE (1/4 .. 3/4); tick 4: SUCCESS
     for tick in range(1, 5):
         Blackboard.set(keys.ESTIMATE, estimate(True))
