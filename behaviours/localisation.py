@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
 from typing import Any
 
 import numpy as np
@@ -12,8 +12,8 @@ from behaviours import keys
 from behaviours.base import Leaf, resource
 from vtm_bt.drivers.base import Driver
 from vtm_bt.geometry import Pose
+from vtm_bt.localisation.arrival import distance_to_go, goal_point
 from vtm_bt.localisation.estimate import DEFAULT_PROPERTIES, Estimate, estimate_location
-from vtm_bt.mapping.model import Location
 from vtm_bt.navigation import Navigation
 
 
@@ -84,43 +84,46 @@ class EstimateLocation(Leaf):
 
 
 class AtTarget(Leaf):
-    """Succeeds once consecutive fresh estimates have been target locations for long enough.
+    """Succeeds once consecutive fresh target estimates put the robot at the target's centre.
 
     One lucky estimate must not stop the robot, and the first target estimate comes as the
     robot reaches the rim of the target region (estimates err by about the field spacing), so
-    arrival needs ``confirm`` target estimates, each sharing at least ``min_shared`` objects
-    with its location, over an odometry path of at least ``depth`` times the target region's
-    radius (the largest distance of a target location from their centroid) since the first; up
-    to ``misses`` non-target estimates in a row are tolerated inside the streak (a robot that
+    arrival needs ``confirm`` target estimates in a row, each sharing at least ``min_shared``
+    objects with its location, and an odometry path since the first of them at least as long
+    as the median prediction of where the goal (the target locations' centroid) lies: each
+    target estimate predicts it as the path walked so far plus the goal's offset from the
+    estimated location along its taught heading (``vtm_bt.localisation.arrival``). Up to
+    ``misses`` non-target estimates in a row are tolerated inside the streak (a robot that
     estimates every 5 cm sees the odd non-target one). Fails otherwise (the tree goes on).
 
     Args:
         confirm: target estimates needed in the streak.
         min_shared: objects each confirming estimate must share with its location.
-        depth: path walked (odometry) since the first target estimate of the streak, in
-            multiples of the target region's radius (so small target circles are not crossed).
         misses: consecutive non-target estimates that do not yet break the streak.
     """
 
     KEYS = {keys.ESTIMATE: Access.READ}
 
     def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3,
-                 depth: float = 0.83, misses: int = 0) -> None:
+                 misses: int = 0) -> None:
         super().__init__(name)
         self.confirm = confirm
         self.min_shared = min_shared
-        self.depth = depth
         self.misses = misses
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
         nav: Navigation = resource(kwargs, "navigation", self)
-        self.depth_m = self.depth * target_radius(nav.taught.targets)
+        self.locations = nav.taught.locations
+        self.goal = goal_point(nav.taught.targets)
         self._seen: Estimate | None = None
-        self._streak = 0
+        self._reset()
+
+    def _reset(self) -> None:
         self._missed = 0
         self._last_pose: Pose | None = None  # odometry at the previous update in a streak
-        self._walked = 0.0  # odometry path length since the streak's first target estimate
+        self._walked = 0.0  # odometry path length (m) since the streak's first target estimate
+        self._goal_at: list[float] = []  # predicted path lengths (m) at the goal, one per estimate
 
     def update(self) -> Status:
         estimate = self.read(keys.ESTIMATE)
@@ -131,24 +134,16 @@ class AtTarget(Leaf):
         if estimate is not None and estimate is not self._seen:
             self._seen = estimate
             if estimate.is_target and estimate.shared >= self.min_shared:
-                self._streak += 1
                 self._missed = 0
                 if self._last_pose is None:
                     self._last_pose = self.driver.odometry()
-            elif self._streak and self._missed < self.misses:
+                pose = self.locations[estimate.location].pose
+                self._goal_at.append(self._walked + distance_to_go(pose, self.goal))
+            elif self._goal_at and self._missed < self.misses:
                 self._missed += 1
             else:
-                self._streak, self._missed, self._last_pose, self._walked = 0, 0, None, 0.0
-        self.feedback_message = (f"{self._streak}/{self.confirm} target estimates, "
-                                 f"{self._walked:.2f}/{self.depth_m:.2f} m inside")
-        arrived = self._streak >= self.confirm and self._walked >= self.depth_m
-        return Status.SUCCESS if arrived else Status.FAILURE
-
-
-def target_radius(targets: Sequence[Location]) -> float:
-    """The largest distance (metres) of a target location from the targets' centroid; 0 with
-    fewer than two targets."""
-    if len(targets) < 2:
-        return 0.0
-    xy = np.array([[t.pose.x, t.pose.y] for t in targets])
-    return float(np.max(np.hypot(*(xy - xy.mean(axis=0)).T)))
+                self._reset()
+        streak = len(self._goal_at)
+        to_go = float(np.median(self._goal_at)) - self._walked if streak else math.inf
+        self.feedback_message = f"{streak}/{self.confirm} target estimates, {to_go:.2f} m to go"
+        return Status.SUCCESS if streak >= self.confirm and to_go <= 0.0 else Status.FAILURE

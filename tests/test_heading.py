@@ -1,4 +1,4 @@
-"""Heading correction (eq. 4.9): sign, circular mean across +-pi, Pioneer fixed step."""
+"""Heading correction (eq. 4.9): sign, circular mean across +-pi, Pioneer fixed step; arrival."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import math
 import pytest
 
 from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.localisation.arrival import distance_to_go, goal_point
 from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
 from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
@@ -73,3 +74,23 @@ def test_fixed_step_turn() -> None:
         fixed_step_turn(0.1, 0.0, band)
     with pytest.raises(ValueError):
         fixed_step_turn(0.1, step, -0.1)
+
+
+# --- arrival: the goal and the distance still to go ----------------------------------------
+
+def test_goal_is_the_target_centroid_and_distance_to_go_runs_along_the_heading() -> None:
+    targets = [Location(i, Pose(x, y, 0.0), True) for i, (x, y) in
+               enumerate([(2.0, 1.0), (3.0, 1.0), (2.5, 2.0)])]
+    goal = goal_point(targets)
+    assert goal == pytest.approx([2.5, 4.0 / 3.0])
+    assert distance_to_go(Pose(2.0, 1.0, 0.0), goal) == pytest.approx(0.5)  # facing +x
+    assert distance_to_go(Pose(2.5, 1.0, math.pi / 2), goal) == pytest.approx(1.0 / 3.0)
+    assert distance_to_go(Pose(3.0, 1.0, 0.0), goal) == pytest.approx(-0.5)  # past it
+    # 45 degrees: (0.5, 1/3) . (cos 45, sin 45) = (0.5 + 1/3) / sqrt 2
+    assert distance_to_go(Pose(2.0, 1.0, math.pi / 4), goal) == pytest.approx(
+        (0.5 + 1.0 / 3.0) / math.sqrt(2.0))
+
+
+def test_goal_needs_targets() -> None:
+    with pytest.raises(ValueError, match="no target"):
+        goal_point([])

@@ -290,12 +290,14 @@ def test_pruned_search_reaches_the_location_ahead(small_world) -> None:
 
 # --- AtTarget --------------------------------------------------------------------------------
 
-def estimate(is_target: bool, shared: int = 20) -> Estimate:
-    return Estimate(16, 0.3, is_target, shared, 19, "ok")
+def estimate(is_target: bool, shared: int = 20, location: int = 16) -> Estimate:
+    # the small map's targets: 13 (2.4, 1.5), 15-17 (2.8, 1.1 | 1.5 | 1.9), 18 (3.2, 1.5), all
+    # facing +x; their centroid, the goal, is (2.8, 1.5) = location 16 (0 m to go)
+    return Estimate(location, 0.3, is_target, shared, 19, "ok")
 
 
 def test_at_target_needs_consecutive_fresh_target_estimates(harness, small_map) -> None:
-    h = harness(tree({"AtTarget": {"depth": 0.0}}), taught=small_map)  # confirm 2, shared 3
+    h = harness(tree({"AtTarget": {}}), taught=small_map)  # confirm 2, shared 3
     script = [
         (None, F, "0/2"),                  # tick 1: no estimate yet -> FAILURE
         (estimate(True), F, "1/2"),        # tick 2: a target estimate -> FAILURE (1 of 2)
@@ -314,26 +316,33 @@ def test_at_target_needs_consecutive_fresh_target_estimates(harness, small_map) 
         assert h.node("AtTarget").feedback_message.startswith(f"{streak} target estimates")
 
 
-def test_at_target_needs_depth_inside_the_target_region(harness, small_map) -> None:
-    # Nao: confirm 2, depth 0.83 target radii; the small map's targets lie within 0.4 m of
-    # their centroid (a 0.4 m grid in a 0.52 m circle) -> 0.332 m of odometry path
+def test_at_target_walks_on_to_the_predicted_goal(harness, small_map) -> None:
+    # Nao: confirm 2. Location 13 lies 0.4 m before the goal along its heading, so each
+    # estimate of it predicts the goal 0.4 m further on than where the robot was then.
     h = harness(tree({"AtTarget": {}}), taught=small_map)
-    # ticks 1-2: two fresh target estimates while standing still -> FAILURE (0 m inside)
+    # ticks 1-2: two fresh estimates of 13 while standing still -> FAILURE, 0.40 m to go
     for tick in (1, 2):
-        Blackboard.set(keys.ESTIMATE, estimate(True))
+        Blackboard.set(keys.ESTIMATE, estimate(True, location=13))
         h.tick()
         expect(h, tick, AtTarget=F)
-    assert h.node("AtTarget").feedback_message.endswith("0.00/0.33 m inside")
-    h.driver.sim.walk(0.4)
-    h.tick_until(lambda h: not h.driver.sim.busy(), max_ticks=200)
-    # next tick: a third fresh target estimate after walking about 0.4 m -> SUCCESS
-    Blackboard.set(keys.ESTIMATE, estimate(True))
+    assert h.node("AtTarget").feedback_message == "2/2 target estimates, 0.40 m to go"
+
+    def walk(metres: float) -> None:
+        h.driver.sim.walk(metres)
+        h.tick_until(lambda h: not h.driver.sim.busy(), max_ticks=200)
+
+    walk(0.25)  # odometry path 0.25 m; a fresh estimate of 16 predicts the goal at 0.25 m
+    Blackboard.set(keys.ESTIMATE, estimate(True, location=16))
+    h.tick()  # median of (0.40, 0.40, 0.25) = 0.40 m: 0.15 m to go -> FAILURE
+    assert h.status("AtTarget") == F
+    assert h.node("AtTarget").feedback_message == "3/2 target estimates, 0.15 m to go"
+    walk(0.2)  # 0.45 m walked, past the predicted 0.40 m -> SUCCESS on the next tick
     h.tick()
     assert h.status("AtTarget") == S, h.draw()
 
 
 def test_pioneer_at_target_needs_four(harness, small_map) -> None:
-    h = harness(tree({"AtTarget": {"depth": 0.0}}, "pioneer"), taught=small_map)
+    h = harness(tree({"AtTarget": {}}, "pioneer"), taught=small_map)
     # ticks 1-3: FAILURE (1/4 .. 3/4); tick 4: SUCCESS
     for tick in range(1, 5):
         Blackboard.set(keys.ESTIMATE, estimate(True))

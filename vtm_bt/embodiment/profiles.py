@@ -59,13 +59,13 @@ class Embodiment:
 
 def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
               turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
-              confirm: int, depth: float, misses: int, properties: tuple[str, ...]
+              confirm: int, misses: int, properties: tuple[str, ...]
               ) -> dict[str, LeafFactory]:
     return {
         "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
         "Detect": partial(Detect, forget_after=forget_after),
         "EstimateLocation": partial(EstimateLocation, properties=list(properties)),
-        "AtTarget": partial(AtTarget, confirm=confirm, depth=depth, misses=misses),
+        "AtTarget": partial(AtTarget, confirm=confirm, misses=misses),
         "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band),
         "StepForward": partial(StepForward, step=step),
         "ObstacleAvoid": partial(ObstacleAvoid, range=avoid_range),
@@ -85,10 +85,10 @@ NAO_PITCHES = (-10.0, 10.0)
 EMBODIMENTS: dict[str, Embodiment] = {
     "nao": Embodiment("nao", NAO, NAO_YAWS, NAO_PITCHES, 0.25, _bindings(
         NAO_YAWS, NAO_PITCHES, step=0.25, turn_step=0.0, dead_band=0.0, forget_after=0.0,
-        avoid_range=0.4, confirm=2, depth=0.83, misses=0, properties=NAO_PROPERTIES)),
+        avoid_range=0.4, confirm=2, misses=0, properties=NAO_PROPERTIES)),
     "pioneer": Embodiment("pioneer", PIONEER, (0.0,), (0.0,), 0.05, _bindings(
         (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
-        avoid_range=0.5, confirm=4, depth=1.55, misses=6, properties=DEFAULT_PROPERTIES)),
+        avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES)),
 }
 
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}
