@@ -46,6 +46,22 @@ def test_straight_route_by_hand():
     assert got == expected
 
 
+def test_every_row_is_taught_facing_the_route():
+    # View headings: from the projection toward the route point 0.5 m further on: along the
+    # route (0 deg) for every location of the straight route, whatever its steering heading.
+    locs = training_locations(make_path([[0, 0], [2, 0]]))
+    assert {round(math.degrees(loc.view), 6) for loc in locs} == {0.0}
+    # An L route (0,0)-(2,0)-(2,2): a location 0.25 m before the corner, 0.5 m to its right,
+    # projects at s = 1.75 and views toward the route point at s = 2.25, (2, 0.25): 45 deg;
+    # it steers toward that point from where it stands, (1.75, -0.5): atan2(0.75, 0.25).
+    path = make_path([[0, 0], [2, 0], [2, 2]], target=(2, 2), radius=0.3,
+                     field=FieldSpec(0.25, 0.5, 0.5))
+    loc = next(loc for loc in training_locations(path)
+               if (round(loc.pose.x, 3), round(loc.pose.y, 3)) == (1.75, -0.5))
+    assert math.degrees(loc.view) == pytest.approx(45.0)
+    assert loc.pose.theta == pytest.approx(math.atan2(0.75, 0.25))
+
+
 def test_indices_follow_teaching_order():
     locs = training_locations(make_path([[0, 0], [2, 0]]))
     assert [loc.index for loc in locs] == list(range(16))

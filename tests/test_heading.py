@@ -76,6 +76,17 @@ def test_fixed_step_turn() -> None:
         fixed_step_turn(0.1, step, -0.1)
 
 
+def test_correction_adds_the_steering_offset_of_a_location_taught_facing_elsewhere() -> None:
+    # Taught facing 0 (the route), steering heading 30 deg: a robot that sees the landmarks
+    # where they were stored faces the view heading and must still turn 30 deg left.
+    loc = Location(index=0, pose=Pose(0.0, 0.0, math.radians(30.0)), is_target=False,
+                   detections={1: det(1, 0.2), 2: det(2, -0.4)}, view=0.0)
+    assert heading_correction([det(1, 0.2), det(2, -0.4)], loc) == pytest.approx(
+        math.radians(30.0))
+    assert heading_correction([det(1, 0.3), det(2, -0.3)], loc) == pytest.approx(
+        math.radians(30.0) + 0.1)  # turned 0.1 rad right of the view heading as well
+
+
 # --- arrival: the goal and the distance still to go ----------------------------------------
 
 def test_goal_is_the_target_centroid_and_distance_to_go_runs_along_the_heading() -> None:

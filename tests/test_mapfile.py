@@ -43,7 +43,8 @@ def make_map(models: int = 4, keypoints: int = 30, width: int = 128, dtype: type
                              views=1 + j, time=12.5 * j, camera="top" if m % 2 else "bottom")
                 for m in range(models) if (m + j) % 3 != 0}
         locs.append(Location(index=j, pose=Pose(1.0 + 0.25 * j, 2.0, math.radians(170 - 90 * j)),
-                             is_target=j == locations - 1, detections=dets))
+                             is_target=j == locations - 1, detections=dets,
+                             view=math.radians(160 - 90 * j)))
     return TaughtMap(world=world, path="kitchen", embodiment="nao",
                      features=FeatureConfig("sift", {"nfeatures": 500, "ratio": 0.75,
                                                      "upright": False, "index": "kdtree"}),
@@ -66,6 +67,7 @@ def assert_same(a: TaughtMap, b: TaughtMap) -> None:
     for la, lb in zip(a.locations, b.locations, strict=True):
         assert (la.index, la.is_target) == (lb.index, lb.is_target)
         assert la.pose.as_array() == pytest.approx(lb.pose.as_array(), abs=1e-12)
+        assert la.view_heading == pytest.approx(lb.view_heading, abs=1e-12)
         assert list(la.detections) == list(lb.detections)
         for da, db in zip(la.detections.values(), lb.detections.values(), strict=True):
             assert (da.body_x, da.body_y) == pytest.approx((db.body_x, db.body_y), abs=1e-12)
@@ -195,6 +197,18 @@ def test_newer_and_foreign_format(saved: Path) -> None:
     expect_error(saved, ":header.format:", MAP_FORMAT, "other-map")
 
 
+def test_a_version_1_map_was_taught_facing_the_pose_heading(saved: Path) -> None:
+    def as_version_1(h: dict) -> None:
+        h.update(version=1)
+        for entry in h["locations"]:
+            entry.pop("view")
+
+    rewrite(saved, as_version_1)
+    loaded = load_map(saved)
+    assert [loc.view for loc in loaded.locations] == [None] * 3
+    assert [loc.steer_offset for loc in loaded.locations] == [0.0] * 3
+
+
 def test_inconsistent_arrays(saved: Path) -> None:
     good = dict(np.load(saved, allow_pickle=False))
     rewrite(saved, offsets=np.array([0, 1, 2, 3, 999]))
@@ -226,6 +240,8 @@ def test_bad_header_entries(saved: Path) -> None:
     expect_error(broken(lambda h: h["locations"][2].pop("pose")), ":locations[2].pose:",
                  "missing")
     expect_error(broken(lambda h: h["locations"][2].update(index=5)), ":locations[2].index:")
+    expect_error(broken(lambda h: h["locations"][0].update(view="north")),
+                 ":locations[0].view:", "a number")
     expect_error(broken(lambda h: h["models"][0].update(image_size="big")),
                  ":models[0].image_size:", "a list")
     expect_error(broken(lambda h: h["models"].pop()), ":offsets:", "4 integers")

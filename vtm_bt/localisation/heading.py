@@ -19,7 +19,8 @@ from vtm_bt.vision.detection import Detection
 
 
 def heading_correction(detections: Sequence[Detection], location: Location) -> float | None:
-    """Eq. 4.9 as a circular mean: the turn that faces the robot as it was taught there.
+    """Eq. 4.9 as a circular mean, plus the location's steering offset: the turn that faces
+    the robot as it was taught there (the mean), then along the location's steering heading.
 
     Args:
         detections: current detections (``body_x`` in radians, CCW positive).
@@ -33,7 +34,8 @@ def heading_correction(detections: Sequence[Detection], location: Location) -> f
     if not diffs:
         return None
     angles = np.asarray(diffs, dtype=float)
-    return wrap_angle(math.atan2(float(np.sin(angles).mean()), float(np.cos(angles).mean())))
+    mean = math.atan2(float(np.sin(angles).mean()), float(np.cos(angles).mean()))
+    return wrap_angle(mean + location.steer_offset)
 
 
 def fixed_step_turn(correction: float, step: float, dead_band: float) -> float:

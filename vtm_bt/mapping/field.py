@@ -21,6 +21,14 @@ the route steer back to it (DESIGN.md: parallel headings give no pull back). A l
 the target circle faces along the route's final direction: that is how the robot faces when it
 arrives, so what it sees there matches what was stored; and such a location is a target anyway.
 
+View headings: the robot is taught facing the route's own direction at the location's
+projection (from the projection toward the route point ``lookahead`` further on; the final
+direction inside the target), not its steering heading. Every row across the route then stores
+its views facing the same way, so the estimate tells rows apart by where the robot stands, not
+by which way it faces: with steering headings as view headings a robot beside the route and
+turned away from it matched the mirror row on the other side, which faces that way (Pioneer,
+lounge). Heading correction adds the steering offset (``Location.steer_offset``).
+
 Everything is metres and radians in the world frame. Pure numpy: no I/O.
 """
 
@@ -40,11 +48,13 @@ _EPS = 1e-9
 
 @dataclass(frozen=True)
 class TrainingLocation:
-    """One place the robot is taught at: index in the path, pose, target flag."""
+    """One place the robot is taught at: index in the path, pose (its heading the steering
+    heading), target flag, and the heading it faces while taught there (radians)."""
 
     index: int
     pose: Pose
     is_target: bool
+    view: float
 
 
 def training_locations(path: PathSpec,
@@ -70,13 +80,13 @@ def training_locations(path: PathSpec,
             has zero length.
     """
     if path.locations is not None:
-        poses = list(path.locations)
+        poses = [(pose, pose.theta) for pose in path.locations]
     elif path.field is not None:
         poses = _field_poses(path, keep)
     else:
         raise ValueError(f"path {path.name!r} has neither locations nor a field")
-    return [TrainingLocation(i, pose, path.target.contains(pose.x, pose.y))
-            for i, pose in enumerate(poses)]
+    return [TrainingLocation(i, pose, path.target.contains(pose.x, pose.y), view)
+            for i, (pose, view) in enumerate(poses)]
 
 
 class _Route:
@@ -153,7 +163,9 @@ def _field_points(route: _Route, spacing: float, width: float, target_center: np
     return points
 
 
-def _field_poses(path: PathSpec, keep: Callable[[float, float], bool] | None) -> list[Pose]:
+def _field_poses(path: PathSpec, keep: Callable[[float, float], bool] | None
+                 ) -> list[tuple[Pose, float]]:
+    """(pose with the steering heading, view heading) of every kept field location."""
     spec = path.field
     assert spec is not None
     route = _Route(path.route)
@@ -169,10 +181,18 @@ def _field_poses(path: PathSpec, keep: Callable[[float, float], bool] | None) ->
             continue
         kept.append(p)
         if path.target.contains(float(p[0]), float(p[1])):
-            heading = final_heading
+            heading = view = final_heading
         else:
-            aim = route.point_at(route.project(p) + spec.lookahead) - p
-            heading = (math.atan2(aim[1], aim[0]) if float(np.linalg.norm(aim)) > _EPS
-                       else final_heading)
-        poses.append(Pose(float(p[0]), float(p[1]), wrap_angle(heading)))
+            s = route.project(p)
+            ahead = route.point_at(s + spec.lookahead)
+            heading = _direction(ahead - p, final_heading)
+            view = _direction(ahead - route.point_at(s), final_heading)
+        poses.append((Pose(float(p[0]), float(p[1]), wrap_angle(heading)), wrap_angle(view)))
     return poses
+
+
+def _direction(vector: np.ndarray, fallback: float) -> float:
+    """The heading (radians) of ``vector``; ``fallback`` for a zero vector."""
+    if float(np.linalg.norm(vector)) <= _EPS:
+        return fallback
+    return math.atan2(float(vector[1]), float(vector[0]))

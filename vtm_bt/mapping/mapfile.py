@@ -4,11 +4,12 @@ Layout: a numpy ``.npz`` zip archive (written by ``numpy.savez``, read with
 ``allow_pickle=False``) of four arrays:
 
 - ``header``: the UTF-8 bytes of a JSON object (uint8, 1-D) - ``format`` ("vtm-bt-map"),
-  ``version`` (1), ``world``, ``path``, ``embodiment``, ``features`` ({name, params}),
+  ``version`` (2), ``world``, ``path``, ``embodiment``, ``features`` ({name, params}),
   ``min_matches``, ``models`` (per model: id, image_size [w, h] px, pose [x, y, deg],
-  camera_yaw deg) and ``locations`` (per location: index, pose [x, y, deg], target, and its
-  detections with every Detection field but the keypoints; body_x/body_y in degrees,
-  centroid/box in px, covariances in px^2, time in s).
+  camera_yaw deg) and ``locations`` (per location: index, pose [x, y, deg], target, view deg
+  (the heading it was taught facing; version 2, version 1 maps were taught facing the pose's
+  heading), and its detections with every Detection field but the keypoints; body_x/body_y
+  in degrees, centroid/box in px, covariances in px^2, time in s).
 - ``keypoints``: (N, 2) float32, the keypoints of all models one after the other (px).
 - ``descriptors``: (N, D) float32 or uint8, in the same order.
 - ``offsets``: (M + 1,) int64; model i owns rows ``offsets[i]:offsets[i + 1]``.
@@ -38,7 +39,7 @@ from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap
 from vtm_bt.vision.detection import Detection
 
 MAP_FORMAT = "vtm-bt-map"
-MAP_VERSION = 1
+MAP_VERSION = 2
 
 _ZIP_MAGIC = b"PK\x03\x04"
 _ARRAYS = ("keypoints", "descriptors", "offsets")
@@ -72,6 +73,7 @@ def _header_out(taught: TaughtMap) -> dict[str, Any]:
         "models": [{"id": m.id, "image_size": list(m.image_size), "pose": _pose_out(m.pose),
                     "camera_yaw": math.degrees(m.camera_yaw)} for m in taught.models],
         "locations": [{"index": loc.index, "pose": _pose_out(loc.pose), "target": loc.is_target,
+                       "view": math.degrees(loc.view_heading),
                        "detections": [_detection_out(d) for d in loc.detections.values()]}
                       for loc in taught.locations],
     }
@@ -300,9 +302,11 @@ def _locations_in(h: _Header, header: dict[str, Any], models: int) -> tuple[Loca
                 raise h.fail(f"{where}.detections[{j}].model",
                              f"one detection per model, model {detection.model} comes twice")
             detections[detection.model] = detection
+        view = (math.radians(h.get(entry, "view", "a number", where)) if "view" in entry
+                else None)
         locations.append(Location(index=i, pose=h.pose(entry, where),
                                   is_target=h.get(entry, "target", "true or false", where),
-                                  detections=detections))
+                                  detections=detections, view=view))
     return tuple(locations)
 
 

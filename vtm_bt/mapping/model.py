@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtm_bt.geometry import Pose
+from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.vision.detection import Detection
 
 
@@ -37,12 +37,25 @@ class ObjectModel:
 
 @dataclass(frozen=True)
 class Location:
-    """A training location: pose (metres, radians), target flag, the detections stored there."""
+    """A training location: pose (metres; its heading, radians, is where the robot should head
+    from here), target flag, the detections stored there, and the heading the robot faced when
+    they were taken (``view``, radians; None: ``pose.theta``)."""
 
     index: int
     pose: Pose
     is_target: bool
     detections: dict[int, Detection] = field(default_factory=dict)
+    view: float | None = None
+
+    @property
+    def view_heading(self) -> float:
+        """The heading (radians) the stored detections were taken at."""
+        return self.pose.theta if self.view is None else self.view
+
+    @property
+    def steer_offset(self) -> float:
+        """Steering heading minus view heading, radians in [-pi, pi)."""
+        return wrap_angle(self.pose.theta - self.view_heading)
 
 
 @dataclass(frozen=True)

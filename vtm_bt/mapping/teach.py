@@ -2,7 +2,7 @@
 
 1. ``collect_images``: walk the route and take the embodiment's look-around every
    ``2 * step`` metres; every image becomes one object model.
-2. ``teach_locations``: stand at each training location facing its stored heading, look around,
+2. ``teach_locations``: stand at each training location facing its view heading, look around,
    and store the best view of every detected model; locations inside the target circle are
    target locations.
 
@@ -93,13 +93,15 @@ def collect_images(driver: Driver, route: np.ndarray, spacing: float,
 def teach_locations(driver: Driver, detector: Detector, locations: Sequence[TrainingLocation],
                     views: Sequence[tuple[float, float]],
                     tick: Tick | None = None) -> list[Location]:
-    """Visit each training location facing its heading, look around, store what is detected."""
+    """Visit each training location facing its view heading, look around, store what is
+    detected."""
     taught = []
     for loc in locations:
-        go_to(driver, loc.pose)
+        go_to(driver, Pose(loc.pose.x, loc.pose.y, loc.view))
         detections = detector.detect(look_around(driver, views))
         taught.append(Location(index=loc.index, pose=loc.pose, is_target=loc.is_target,
-                               detections={d.model: d.without_keypoints() for d in detections}))
+                               detections={d.model: d.without_keypoints() for d in detections},
+                               view=loc.view))
         if tick:
             tick()
     return taught
