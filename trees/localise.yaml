@@ -9,4 +9,4 @@ root:
     children:
       - LookAround: {}
       - Detect: {}
-      - EstimateLocation: {prune: true}
+      - EstimateLocation: {}

@@ -20,7 +20,7 @@ root:
           children:
             - LookAround: {}
             - Detect: {min_matches: 7}
-            - EstimateLocation: {prune: true}
+            - EstimateLocation: {}
             - CorrectOrientation: {}
             - StepForward: {}
       - Explore: {turn: 45}

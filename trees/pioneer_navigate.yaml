@@ -1,5 +1,6 @@
 # The reactive loop of the thesis' third stage (section 3.3.2) on the Pioneer: grab both fixed
-# cameras, detect, estimate, turn a fixed 5 degrees toward the stored heading unless within
+# cameras, detect, estimate (over every location: the Pioneer embodiment does not prune, see
+# vtm_bt/embodiment/profiles.py), turn a fixed 5 degrees toward the stored heading unless within
 # the +-5 degree dead band, move 5 cm, and again, continuously.
 name: pioneer-navigate
 embodiment: pioneer
@@ -20,7 +21,7 @@ root:
           children:
             - LookAround: {}
             - Detect: {min_matches: 7}
-            - EstimateLocation: {prune: true}
+            - EstimateLocation: {}
             - CorrectOrientation: {}
             - StepForward: {}
       - Explore: {turn: 30}

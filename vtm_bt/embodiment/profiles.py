@@ -59,12 +59,12 @@ class Embodiment:
 
 def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
               turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
-              confirm: int, misses: int, properties: tuple[str, ...]
+              confirm: int, misses: int, properties: tuple[str, ...], prune: bool
               ) -> dict[str, LeafFactory]:
     return {
         "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
         "Detect": partial(Detect, forget_after=forget_after),
-        "EstimateLocation": partial(EstimateLocation, properties=list(properties)),
+        "EstimateLocation": partial(EstimateLocation, prune=prune, properties=list(properties)),
         "AtTarget": partial(AtTarget, confirm=confirm, misses=misses),
         "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band),
         "StepForward": partial(StepForward, step=step),
@@ -81,14 +81,22 @@ near the route the 90th percentile of the location error fell from 0.67 m to 0.4
 Pioneer's two cameras it did not (0.53 m either way on the elevator), so it keeps the thesis'
 covariances."""
 NAO_PITCHES = (-10.0, 10.0)
+PIONEER_PRUNE = False
+"""The Pioneer estimates every 5 cm, and the section 5.3.2 chain (candidates near the last
+estimate) locked behind it: on the lounge the estimate stayed 2-3 m behind the robot for 200
+ticks while it saw enough of those locations' objects to keep the chain, and the robot passed
+beside the target (6 of 100 runs). Searching all locations every time reached all six (and 29
+of the first 30); matching all of a path's models costs a few ms with one merged index. The
+Nao, estimating once per 25 cm step after a full look-around, keeps the thesis' pruning."""
 
 EMBODIMENTS: dict[str, Embodiment] = {
     "nao": Embodiment("nao", NAO, NAO_YAWS, NAO_PITCHES, 0.25, _bindings(
         NAO_YAWS, NAO_PITCHES, step=0.25, turn_step=0.0, dead_band=0.0, forget_after=0.0,
-        avoid_range=0.4, confirm=2, misses=0, properties=NAO_PROPERTIES)),
+        avoid_range=0.4, confirm=2, misses=0, properties=NAO_PROPERTIES, prune=True)),
     "pioneer": Embodiment("pioneer", PIONEER, (0.0,), (0.0,), 0.05, _bindings(
         (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
-        avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES)),
+        avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES,
+        prune=PIONEER_PRUNE)),
 }
 
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}
