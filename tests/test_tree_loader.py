@@ -311,3 +311,16 @@ def test_dict_subtree_is_relative_to_base_dir_and_can_be_renamed() -> None:
                                          r"tree file for subtree, 'missing\.yaml' not found"):
         build_tree({"root": {"inverter": {"child": {"subtree": {"file": "missing.yaml"}}}}},
                    REGISTRIES, "nao", base_dir=DATA)
+
+
+@pytest.mark.parametrize("tree_file", ["nao_navigate.yaml", "pioneer_navigate.yaml",
+                                       "navigate_with_retry.yaml"])
+def test_shipped_trees_take_the_embodiment_defaults(tree_file: str) -> None:
+    from vtm_bt.embodiment.profiles import REGISTRIES as SHIPPED
+
+    trees = Path(__file__).parent.parent / "trees"
+    for name, prune, confirm in (("nao", True, 2), ("pioneer", False, 4)):
+        root = load_tree(trees / tree_file, SHIPPED, embodiment=name).root
+        leaf = {n.name: n for n in root.iterate()}
+        assert leaf["EstimateLocation"].prune is prune, (tree_file, name)
+        assert leaf["AtTarget"].confirm == confirm
