@@ -11,6 +11,7 @@ import pytest
 from py_trees.common import Status
 from py_trees.ports import BehaviourWithPorts, PortInformation
 
+from vtm_bt.embodiment.profiles import REGISTRIES as SHIPPED
 from vtm_bt.errors import InputError
 from vtm_bt.trees import build_tree, load_tree
 
@@ -316,8 +317,6 @@ def test_dict_subtree_is_relative_to_base_dir_and_can_be_renamed() -> None:
 @pytest.mark.parametrize("tree_file", ["nao_navigate.yaml", "pioneer_navigate.yaml",
                                        "navigate_with_retry.yaml"])
 def test_shipped_trees_take_the_embodiment_defaults(tree_file: str) -> None:
-    from vtm_bt.embodiment.profiles import REGISTRIES as SHIPPED
-
     trees = Path(__file__).parent.parent / "trees"
     for name, prune, confirm in (("nao", True, 2), ("pioneer", False, 4)):
         root = load_tree(trees / tree_file, SHIPPED, embodiment=name).root
