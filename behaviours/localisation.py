@@ -90,11 +90,13 @@ class AtTarget(Leaf):
     robot reaches the rim of the target region (estimates err by about the field spacing), so
     arrival needs ``confirm`` target estimates in a row, each sharing at least ``min_shared``
     objects with its location, and an odometry path since the first of them at least as long
-    as the median prediction of where the goal (the target locations' centroid) lies: each
-    target estimate predicts it as the path walked so far plus the goal's offset from the
-    estimated location along its taught heading (``vtm_bt.localisation.arrival``). Up to
-    ``misses`` non-target estimates in a row are tolerated inside the streak (a robot that
-    estimates every 5 cm sees the odd non-target one). Fails otherwise (the tree goes on).
+    as the median prediction of where the goal (the target locations' centroid) lies: every
+    estimate of the streak predicts it as the path walked so far plus the goal's offset from the
+    estimated location along its heading (``vtm_bt.localisation.arrival``). Up to ``misses``
+    non-target estimates in a row are tolerated inside the streak (a robot that estimates every
+    5 cm sees the odd non-target one); they do not count toward ``confirm`` but their
+    predictions, further ahead, do vote, so that early false target estimates at the rim cannot
+    stop the robot on their own. Fails otherwise (the tree goes on).
 
     Args:
         confirm: target estimates needed in the streak.
@@ -120,6 +122,7 @@ class AtTarget(Leaf):
         self._reset()
 
     def _reset(self) -> None:
+        self._targets = 0  # target estimates in the streak
         self._missed = 0
         self._last_pose: Pose | None = None  # odometry at the previous update in a streak
         self._walked = 0.0  # odometry path length (m) since the streak's first target estimate
@@ -134,16 +137,24 @@ class AtTarget(Leaf):
         if estimate is not None and estimate is not self._seen:
             self._seen = estimate
             if estimate.is_target and estimate.shared >= self.min_shared:
+                self._targets += 1
                 self._missed = 0
                 if self._last_pose is None:
                     self._last_pose = self.driver.odometry()
-                pose = self.locations[estimate.location].pose
-                self._goal_at.append(self._walked + distance_to_go(pose, self.goal))
-            elif self._goal_at and self._missed < self.misses:
+                self._predict(estimate)
+            elif self._targets and self._missed < self.misses:
                 self._missed += 1
+                self._predict(estimate)
             else:
                 self._reset()
-        streak = len(self._goal_at)
-        to_go = float(np.median(self._goal_at)) - self._walked if streak else math.inf
-        self.feedback_message = f"{streak}/{self.confirm} target estimates, {to_go:.2f} m to go"
-        return Status.SUCCESS if streak >= self.confirm and to_go <= 0.0 else Status.FAILURE
+        to_go = float(np.median(self._goal_at)) - self._walked if self._goal_at else math.inf
+        self.feedback_message = (f"{self._targets}/{self.confirm} target estimates, "
+                                 f"{to_go:.2f} m to go")
+        arrived = self._targets >= self.confirm and to_go <= 0.0
+        return Status.SUCCESS if arrived else Status.FAILURE
+
+    def _predict(self, estimate: Estimate) -> None:
+        """Add the path length (m) at which ``estimate`` puts the goal, when it has a location."""
+        if estimate.location is not None:
+            pose = self.locations[estimate.location].pose
+            self._goal_at.append(self._walked + distance_to_go(pose, self.goal))

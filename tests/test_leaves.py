@@ -350,6 +350,19 @@ def test_pioneer_at_target_needs_four(harness, small_map) -> None:
         expect(h, tick, AtTarget=S if tick == 4 else F)
 
 
+def test_pioneer_tolerated_misses_vote_on_the_goal(harness, small_map) -> None:
+    # Pioneer: confirm 4, up to 6 misses. Location 7 (1.6, 1.5) is no target and lies 1.2 m
+    # before the goal (2.8, 1.5); 16 is the goal. T N N N N T T T: four target estimates, and
+    # the goal predictions 0, 1.2 x 4, 0, 0, 0 have the median 0.6 m: the misses keep a robot
+    # that saw a few early target estimates walking.
+    h = harness(tree({"AtTarget": {}}, "pioneer"), taught=small_map)
+    for tick, target in enumerate([True, False, False, False, False, True, True, True], 1):
+        Blackboard.set(keys.ESTIMATE, estimate(target, location=16 if target else 7))
+        h.tick()
+        expect(h, tick, AtTarget=F)
+    assert h.node("AtTarget").feedback_message == "4/4 target estimates, 0.60 m to go"
+
+
 # --- CorrectOrientation ----------------------------------------------------------------------
 
 @pytest.mark.parametrize(("shift", "turn", "running"), [
