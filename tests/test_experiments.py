@@ -45,13 +45,20 @@ def test_most_matches_sums_the_matches_of_stored_objects():
 def test_bow_tfidf_cosine_by_hand():
     counts = np.array([[2, 0, 1], [0, 3, 1]], float)
     index = BowIndex(counts)
-    # word 2 is in both places: idf 0; words 0, 1: idf log 2 -> place vectors (1,0,0), (0,1,0)
-    assert index.idf == pytest.approx([math.log(2), math.log(2), 0.0])
-    assert index.vectors == pytest.approx(np.array([[1, 0, 0], [0, 1, 0]], float))
-    # query (1, 1, 5): tf-idf (1, 1, 0) log2 / 7 -> cosine 1/sqrt(2) with both: lower row wins
-    assert index.similarities(np.array([1, 1, 5])) == pytest.approx([2 ** -0.5] * 2)
+    # smoothed idf ln((1 + 2) / (1 + n_w)) + 1: words 0, 1 (one place) ln 1.5 + 1; word 2 (both) 1
+    a = math.log(1.5) + 1.0
+    assert index.idf == pytest.approx([a, a, 1.0])
+    # place 0: tf (2/3, 0, 1/3) -> (2a, 0, 1) / |.|; place 1: tf (0, 3/4, 1/4) -> (0, 3a, 1) / |.|
+    p0 = np.array([2 * a, 0, 1]) / math.hypot(2 * a, 1)
+    p1 = np.array([0, 3 * a, 1]) / math.hypot(3 * a, 1)
+    assert index.vectors == pytest.approx(np.stack([p0, p1]))
+    # query (1, 1, 5): tf-idf direction (a, a, 5)
+    q = np.array([a, a, 5]) / math.sqrt(2 * a * a + 25)
+    assert index.similarities(np.array([1, 1, 5])) == pytest.approx([p0 @ q, p1 @ q])
     assert index.best(np.array([0, 2, 0])) == 1
-    assert index.best(np.array([0, 0, 4])) is None
+    # a word every place holds still weighs: place 0 holds it at a larger share
+    assert index.best(np.array([0, 0, 4])) == 0
+    assert index.best(np.array([0, 0, 0])) is None
 
 
 def test_bow_vocabulary_finds_separated_clusters():

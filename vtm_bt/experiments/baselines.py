@@ -99,8 +99,11 @@ class BowVocabulary:
 class BowIndex:
     """tf-idf word histograms of stored places, queried by cosine similarity.
 
-    tf = count / total words of the place; idf_w = log(N / n_w) with n_w the number of places
-    holding word w (0 for words no place holds).
+    tf = count / total words of the place; idf_w = ln((1 + N) / (1 + n_w)) + 1 with n_w the
+    number of places holding word w (the smoothed idf of scikit-learn). The plain ln(N / n_w)
+    gives a word every place holds no weight at all: with 9 places and 200 words nearly every
+    word is everywhere, which left ORB's vectors almost empty (0.22 at n = 0) and SIFT's empty
+    (no estimate at all).
 
     Args:
         counts: (N, k) word counts, one row per stored place.
@@ -111,7 +114,7 @@ class BowIndex:
         if counts.ndim != 2 or len(counts) == 0:
             raise ValueError("need a (places, words) count matrix with at least one place")
         held = (counts > 0).sum(axis=0)
-        self.idf = np.where(held > 0, np.log(len(counts) / np.maximum(held, 1)), 0.0)
+        self.idf = np.log((1.0 + len(counts)) / (1.0 + held)) + 1.0
         self.vectors = np.stack([self.tfidf(row) for row in counts])
 
     def tfidf(self, counts: np.ndarray) -> np.ndarray:
