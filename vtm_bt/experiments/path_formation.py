@@ -90,7 +90,7 @@ def taught_views(world_file: str, map_file: str, embodiment_name: str
     driver = SimDriver(world, emb.robot)
     views = []
     for loc in _ordered(taught):
-        driver.teleport(loc.pose)
+        driver.teleport(loc.view_pose)
         views.append(tuple(nav.backend.extract(f.image) for f in look_around(driver, emb.views)))
     return tuple(views)
 
@@ -105,7 +105,8 @@ def _turn(job: PassJob, detections: list, frames: list, location: Location,
         return heading_correction(detections, location)
     shifts = [horizontal_shifts(*backend.extract(f.image), *taught)
               for f, taught in zip(frames, taught_views, strict=True)]
-    return bearnav_turn(np.concatenate(shifts) if shifts else np.zeros(0), frames[0].focal_px)
+    turn = bearnav_turn(np.concatenate(shifts) if shifts else np.zeros(0), frames[0].focal_px)
+    return None if turn is None else wrap_angle(turn + location.steer_offset)
 
 
 def repeat_pass(job: PassJob) -> dict[str, Any]:

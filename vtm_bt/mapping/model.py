@@ -53,6 +53,11 @@ class Location:
         return self.pose.theta if self.view is None else self.view
 
     @property
+    def view_pose(self) -> Pose:
+        """Where the robot stood, facing the view heading, when the detections were taken."""
+        return Pose(self.pose.x, self.pose.y, self.view_heading)
+
+    @property
     def steer_offset(self) -> float:
         """Steering heading minus view heading, radians in [-pi, pi)."""
         return wrap_angle(self.pose.theta - self.view_heading)
