@@ -2,6 +2,7 @@
 /nav). One place so that a typo is an import error, not a silent new key."""
 
 FRAMES = "/perception/frames"  # list[Frame] of the last look-around
+FEATURES = "/perception/features"  # list[ViewFeatures] of the last look-around's frames
 DETECTIONS = "/perception/detections"  # list[Detection] currently remembered
 ESTIMATE = "/localisation/estimate"  # Estimate of the last EstimateLocation
 OBJECTS = "/localisation/objects"  # set[int] of model ids to match next (pruned), or None = all

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from py_trees.common import Access, Status
@@ -11,10 +11,19 @@ from py_trees.common import Access, Status
 from behaviours import keys
 from behaviours.base import Leaf, resource
 from vtm_bt.drivers.base import Driver
+from vtm_bt.errors import VtmError
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.arrival import distance_to_go, goal_point
-from vtm_bt.localisation.estimate import DEFAULT_PROPERTIES, Estimate, estimate_location
+from vtm_bt.localisation.estimate import (
+    DEFAULT_PROPERTIES,
+    Estimate,
+    estimate_location,
+    most_matches,
+)
 from vtm_bt.navigation import Navigation
+
+ESTIMATORS = ("eq4.7", "most-matches", "bag-of-words")
+"""The thesis' nearest neighbour, and its two peers (``vtm_bt.localisation``)."""
 
 
 class EstimateLocation(Leaf):
@@ -28,7 +37,13 @@ class EstimateLocation(Leaf):
     fewer than ``min_coverage`` of the objects stored at it (the robot is not where the pruned
     candidates are: kidnapped, or facing elsewhere).
 
+    ``method`` swaps the estimator for one of its peers, measured beside it by the experiments:
+    "most-matches" (the location whose stored objects got the most matches now; pruned like
+    eq. 4.7) or "bag-of-words" (tf-idf visual words of the look-around against those of the
+    views taught at each location; always every location; needs a map of version 3).
+
     Args:
+        method: "eq4.7" (the thesis), "most-matches" or "bag-of-words".
         prune: use the search-space pruning of section 5.3.2.
         properties: detection properties compared (default: the covariance entries; the
             embodiments may add the heading-free "bearing" residual).
@@ -43,10 +58,17 @@ class EstimateLocation(Leaf):
     KEYS = {keys.DETECTIONS: Access.READ, keys.ESTIMATE: Access.WRITE,
             keys.OBJECTS: Access.WRITE}
 
-    def __init__(self, name: str = "EstimateLocation", prune: bool = True,
-                 properties: list[str] | None = None, scale: str = "log", min_shared: int = 2,
-                 min_shared_fraction: float = 0.5, min_coverage: float = 0.3) -> None:
+    def __init__(self, name: str = "EstimateLocation",
+                 method: Literal["eq4.7", "most-matches", "bag-of-words"] = "eq4.7",
+                 prune: bool = True, properties: list[str] | None = None, scale: str = "log",
+                 min_shared: int = 2, min_shared_fraction: float = 0.5,
+                 min_coverage: float = 0.3) -> None:
         super().__init__(name)
+        if method not in ESTIMATORS:
+            raise ValueError(f"method must be one of {ESTIMATORS}, not {method!r}")
+        self.method = method
+        if method == "bag-of-words":
+            self.bb.register_key(keys.FEATURES, Access.READ)
         self.prune = prune
         self.properties = tuple(properties or DEFAULT_PROPERTIES)
         self.scale = scale
@@ -57,16 +79,18 @@ class EstimateLocation(Leaf):
     def setup(self, **kwargs: Any) -> None:
         self.nav: Navigation = resource(kwargs, "navigation", self)
         self._last: Estimate | None = None
+        if self.method == "bag-of-words":
+            try:
+                self.nav.bag_of_words()
+            except ValueError as error:
+                raise VtmError(f"leaf {self.name!r}: {error}") from None
 
     def update(self) -> Status:
         search = self.nav.search
         if self.read(keys.OBJECTS) is None:
             self._last = None  # someone asked for a full search (or this is the first)
         candidates = search.candidates(self._last) if self.prune else None
-        estimate = estimate_location(
-            self.read(keys.DETECTIONS, []), self.nav.taught.locations, candidates,
-            properties=self.properties, scale=self.scale, min_shared=self.min_shared,
-            min_shared_fraction=self.min_shared_fraction)
+        estimate = self._estimate(self.read(keys.DETECTIONS, []), candidates)
         self.bb.set(keys.ESTIMATE, estimate)
         if estimate.location is None:
             self._last = None
@@ -81,6 +105,18 @@ class EstimateLocation(Leaf):
         self.feedback_message = (f"location {estimate.location} (d={estimate.distance:.3f}, "
                                  f"{estimate.shared}/{stored} shared{target})")
         return Status.SUCCESS
+
+    def _estimate(self, detections: list, candidates: set[int] | None) -> Estimate:
+        locations = self.nav.taught.locations
+        if self.method == "most-matches":
+            return most_matches(detections, locations, candidates)
+        if self.method == "bag-of-words":
+            return self.nav.bag_of_words().estimate(
+                [v.descriptors for v in self.read(keys.FEATURES, [])], detections)
+        return estimate_location(detections, locations, candidates,
+                                 properties=self.properties, scale=self.scale,
+                                 min_shared=self.min_shared,
+                                 min_shared_fraction=self.min_shared_fraction)
 
 
 class AtTarget(Leaf):

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 from py_trees.common import Access, Status
 
 from behaviours import keys
 from behaviours.base import DriverAction, Leaf, resource
 from vtm_bt.drivers.base import Driver
+from vtm_bt.errors import VtmError
+from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
+from vtm_bt.mapping.model import Location
 from vtm_bt.navigation import Navigation
 
 
@@ -21,14 +25,26 @@ class CorrectOrientation(DriverAction):
     clipped to ``max_turn``; ``step`` > 0 turns that fixed amount toward it unless it lies within
     the ``dead_band`` (Pioneer). All angles in degrees. Succeeds without turning when nothing
     is shared.
+
+    ``method="bearnav"`` swaps eq. 4.9 for its peer, measured beside it by the experiments: the
+    mode of the horizontal pixel shifts of the keypoints matched between the look-around's
+    frames and the views taught at the estimated location (``vtm_bt.localisation.bearnav``;
+    needs a map of version 3).
     """
 
     KEYS = {keys.ESTIMATE: Access.READ, keys.DETECTIONS: Access.READ,
             keys.CORRECTION: Access.WRITE}
 
     def __init__(self, name: str = "CorrectOrientation", step: float = 0.0,
-                 dead_band: float = 0.0, max_turn: float = 90.0) -> None:
+                 dead_band: float = 0.0, max_turn: float = 90.0,
+                 method: Literal["eq4.9", "bearnav"] = "eq4.9") -> None:
         super().__init__(name)
+        if method not in ("eq4.9", "bearnav"):
+            raise ValueError(f"method must be 'eq4.9' or 'bearnav', not {method!r}")
+        self.method = method
+        if method == "bearnav":
+            self.bb.register_key(keys.FEATURES, Access.READ)
+            self.bb.register_key(keys.FRAMES, Access.READ)
         self.step = math.radians(step)
         self.dead_band = math.radians(dead_band)
         self.max_turn = math.radians(max_turn)
@@ -36,13 +52,17 @@ class CorrectOrientation(DriverAction):
     def setup(self, **kwargs: object) -> None:
         super().setup(**kwargs)
         self.nav: Navigation = resource(kwargs, "navigation", self)
+        if self.method == "bearnav" and not all(loc.views for loc in self.nav.taught.locations):
+            raise VtmError(f"leaf {self.name!r}: Bearnav needs the views taught at every "
+                           "location; this map keeps none (teach the path again: maps before "
+                           "version 3 do not keep them)")
 
     def start(self) -> bool:
         estimate = self.read(keys.ESTIMATE)
         correction = None
         if estimate is not None and estimate.location is not None:
             location = self.nav.taught.locations[estimate.location]
-            correction = heading_correction(self.read(keys.DETECTIONS, []), location)
+            correction = self._correction(location)
         self.bb.set(keys.CORRECTION, correction)
         if correction is None:
             self.feedback_message = "nothing shared: no correction"
@@ -57,6 +77,13 @@ class CorrectOrientation(DriverAction):
             return False
         self.driver.turn(turn)
         return True
+
+    def _correction(self, location: Location) -> float | None:
+        if self.method == "bearnav":
+            frames = self.read(keys.FRAMES, [])
+            return (bearnav_correction(self.read(keys.FEATURES, []), location,
+                                       frames[0].focal_px) if frames else None)
+        return heading_correction(self.read(keys.DETECTIONS, []), location)
 
 
 class StepForward(DriverAction):

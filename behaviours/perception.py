@@ -12,7 +12,9 @@ from behaviours import keys
 from behaviours.base import Leaf, resource
 from vtm_bt.drivers.base import Driver, Frame
 from vtm_bt.localisation.memory import DetectionMemory
+from vtm_bt.mapping.model import ViewFeatures
 from vtm_bt.navigation import Navigation
+from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.detector import Detector
 from vtm_bt.vision.properties import best_views
 
@@ -86,8 +88,9 @@ class Detect(Leaf):
     """Match the look-around's frames against the object models, one frame per tick.
 
     Writes the remembered detections (best view per model; detections not seen for
-    ``forget_after`` seconds drop out). Fails when nothing is remembered: the tree then needs
-    more information (Explore).
+    ``forget_after`` seconds drop out) and the features of every frame (what the baselines'
+    estimators compare). Fails when nothing is remembered: the tree then needs more
+    information (Explore).
 
     Args:
         min_matches: verified matches a model needs to count as detected (thesis: 7, also 4).
@@ -97,7 +100,7 @@ class Detect(Leaf):
     """
 
     KEYS = {keys.FRAMES: Access.READ, keys.OBJECTS: Access.READ,
-            keys.DETECTIONS: Access.WRITE}
+            keys.DETECTIONS: Access.WRITE, keys.FEATURES: Access.WRITE}
 
     def __init__(self, name: str = "Detect", min_matches: int = 7, verify: bool = True,
                  forget_after: float = 20.0) -> None:
@@ -117,15 +120,20 @@ class Detect(Leaf):
         self._frames: list[Frame] = list(self.read(keys.FRAMES, []))
         self._look_started = min((f.time for f in self._frames), default=self.driver.now())
         self._subset = self.read(keys.OBJECTS)
-        self._found = []
+        self._found: list[Detection] = []
+        self._features: list[ViewFeatures] = []
 
     def update(self) -> Status:
         if self._frames:
-            self._found.extend(self.detector.detect_frame(self._frames.pop(0), self._subset))
+            found, features = self.detector.detect_and_describe(self._frames.pop(0),
+                                                                self._subset)
+            self._found.extend(found)
+            self._features.append(features)
             if self._frames:
                 return Status.RUNNING
         self.memory.update(best_views(self._found), self.driver.now())
         remembered = self.memory.current(self._look_started)
         self.bb.set(keys.DETECTIONS, remembered)
+        self.bb.set(keys.FEATURES, self._features)
         self.feedback_message = f"{len(self._found)} in view, {len(remembered)} remembered"
         return Status.SUCCESS if remembered else Status.FAILURE

@@ -1,4 +1,4 @@
-"""Experiment framework: baselines, world changes, start sampling, the job runner, and a
+"""Experiment framework: world changes, start sampling, the job runner, and a
 ``--quick`` smoke test of every ``vtm-bt experiment`` into tmp_path."""
 
 from __future__ import annotations
@@ -10,88 +10,14 @@ import math
 import numpy as np
 import pytest
 
-from vtm_bt.experiments.baselines import (
-    BowIndex,
-    BowVocabulary,
-    bearnav_turn,
-    horizontal_shifts,
-    most_matches,
-)
 from vtm_bt.experiments.cli import NAMES, add_experiment_parser
 from vtm_bt.experiments.common import resolve_world, route_heading, sample_starts
 from vtm_bt.experiments.navigation import kidnap_pose, running_limits
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.studies import add_people, occlude
-from vtm_bt.geometry import Pose, wrap_angle
-from vtm_bt.mapping.model import Location
-from vtm_bt.vision.detection import Detection
+from vtm_bt.geometry import wrap_angle
 from vtm_bt.world.free_space import clearance
 from vtm_bt.world.loader import load_world
-
-
-def det(model: int, matches: int) -> Detection:
-    return Detection(model, matches, (0.0, 0.0), 0.0, 0.0, 1.0, 1.0, 0.0, (0, 0, 1, 1))
-
-
-def test_most_matches_sums_the_matches_of_stored_objects():
-    locs = [Location(0, Pose(0, 0, 0), False, {1: det(1, 9), 2: det(2, 9)}),
-            Location(1, Pose(1, 0, 0), False, {3: det(3, 9)}),
-            Location(2, Pose(2, 0, 0), False, {2: det(2, 9), 3: det(3, 9)})]
-    # now: model 2 with 5 matches, model 3 with 8 -> scores 5, 8, 13
-    assert most_matches([det(2, 5), det(3, 8)], locs) == 2
-    assert most_matches([det(9, 5)], locs) is None
-
-
-def test_bow_tfidf_cosine_by_hand():
-    counts = np.array([[2, 0, 1], [0, 3, 1]], float)
-    index = BowIndex(counts)
-    # smoothed idf ln((1 + 2) / (1 + n_w)) + 1: words 0, 1 (one place) ln 1.5 + 1; word 2 (both) 1
-    a = math.log(1.5) + 1.0
-    assert index.idf == pytest.approx([a, a, 1.0])
-    # place 0: tf (2/3, 0, 1/3) -> (2a, 0, 1) / |.|; place 1: tf (0, 3/4, 1/4) -> (0, 3a, 1) / |.|
-    p0 = np.array([2 * a, 0, 1]) / math.hypot(2 * a, 1)
-    p1 = np.array([0, 3 * a, 1]) / math.hypot(3 * a, 1)
-    assert index.vectors == pytest.approx(np.stack([p0, p1]))
-    # query (1, 1, 5): tf-idf direction (a, a, 5)
-    q = np.array([a, a, 5]) / math.sqrt(2 * a * a + 25)
-    assert index.similarities(np.array([1, 1, 5])) == pytest.approx([p0 @ q, p1 @ q])
-    assert index.best(np.array([0, 2, 0])) == 1
-    # a word every place holds still weighs: place 0 holds it at a larger share
-    assert index.best(np.array([0, 0, 4])) == 0
-    assert index.best(np.array([0, 0, 0])) is None
-
-
-def test_bow_vocabulary_finds_separated_clusters():
-    rng = np.random.default_rng(0)
-    centres = np.array([[0, 0], [10, 0], [0, 10]], np.float32)
-    data = np.concatenate([c + rng.normal(0, 0.3, (50, 2)) for c in centres]).astype(np.float32)
-    vocab = BowVocabulary.fit(data, 3, seed=1)
-    assert sorted(vocab.counts(data).tolist()) == [50.0, 50.0, 50.0]
-    words = vocab.words(centres)
-    assert len(set(words.tolist())) == 3
-    with pytest.raises(ValueError):
-        BowVocabulary.fit(data[:2], 3)
-
-
-def test_bearnav_turn_is_the_mode_shift_turned_into_an_angle():
-    # 6 keypoints moved 40-44 px right, 2 outliers: the mode bin [40, 50) holds the mean 42
-    shifts = np.array([40, 41, 42, 42, 43, 44, -200, 150], float)
-    assert bearnav_turn(shifts, focal_px=721.6) == pytest.approx(-math.atan(42 / 721.6))
-    assert bearnav_turn(np.array([1.0, 2.0]), 721.6) is None
-
-
-def test_horizontal_shifts_of_a_shifted_image():
-
-    from vtm_bt.vision.features import make_backend
-    from vtm_bt.vision.synthetic import poster
-
-    image = poster(5, (640, 480))
-    moved = np.full_like(image, 128)
-    moved[:, 30:] = image[:, :-30]
-    backend = make_backend("sift")
-    shifts = horizontal_shifts(*backend.extract(moved), *backend.extract(image))
-    assert len(shifts) > 20
-    assert bearnav_turn(shifts, 700.0) == pytest.approx(-math.atan(30 / 700.0), abs=0.003)
 
 
 def test_occlusion_removes_a_seeded_fraction_and_moves_along_walls():

@@ -18,7 +18,7 @@ from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
 from vtm_bt.mapping import mapfile
 from vtm_bt.mapping.mapfile import MAP_FORMAT, MAP_VERSION, load_map, map_summary, save_map
-from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap
+from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap, ViewFeatures
 from vtm_bt.vision.detection import Detection
 
 
@@ -42,9 +42,14 @@ def make_map(models: int = 4, keypoints: int = 30, width: int = 128, dtype: type
                              box=(1.0, 2.0, 300.0, 400.0),
                              views=1 + j, time=12.5 * j, camera="top" if m % 2 else "bottom")
                 for m in range(models) if (m + j) % 3 != 0}
+        views = tuple(ViewFeatures(
+            "top" if v else "bottom", math.radians(30.0 * v - 30.0), math.radians(-10.0 * j),
+            rng.random((5 * v + j, 2), dtype=np.float32) * 640,
+            rng.random((5 * v + j, width), dtype=np.float32) if dtype == np.float32
+            else rng.integers(0, 256, (5 * v + j, width), dtype=np.uint8)) for v in range(3))
         locs.append(Location(index=j, pose=Pose(1.0 + 0.25 * j, 2.0, math.radians(170 - 90 * j)),
                              is_target=j == locations - 1, detections=dets,
-                             view=math.radians(160 - 90 * j)))
+                             view=math.radians(160 - 90 * j), views=views))
     return TaughtMap(world=world, path="kitchen", embodiment="nao",
                      features=FeatureConfig("sift", {"nfeatures": 500, "ratio": 0.75,
                                                      "upright": False, "index": "kdtree"}),
@@ -73,6 +78,13 @@ def assert_same(a: TaughtMap, b: TaughtMap) -> None:
             assert (da.body_x, da.body_y) == pytest.approx((db.body_x, db.body_y), abs=1e-12)
             same_angles = {"body_x": db.body_x, "body_y": db.body_y}
             assert da.__class__(**{**da.__dict__, **same_angles}) == db
+        assert len(la.views) == len(lb.views)
+        for va, vb in zip(la.views, lb.views, strict=True):
+            assert va.camera == vb.camera
+            assert (va.yaw, va.pitch) == pytest.approx((vb.yaw, vb.pitch), abs=1e-12)
+            np.testing.assert_array_equal(va.keypoints, vb.keypoints)
+            np.testing.assert_array_equal(va.descriptors, vb.descriptors)
+            assert va.descriptors.dtype == vb.descriptors.dtype
 
 
 @pytest.mark.parametrize("dtype,width", [(np.float32, 128), (np.uint8, 32)])
@@ -83,6 +95,7 @@ def test_round_trip(tmp_path: Path, dtype: type, width: int) -> None:
     assert_same(taught, loaded)
     assert loaded.models[1].keypoints.shape == (0, 2)
     assert loaded.models[1].descriptors.shape == (0, width)
+    assert loaded.locations[0].views[0].keypoints.shape == (0, 2)  # 5 * 0 + 0 keypoints
     assert all(d.keypoints is None for loc in loaded.locations for d in loc.detections.values())
     assert os.listdir(tmp_path) == ["m.vtm"]
 
@@ -101,7 +114,7 @@ def test_summary() -> None:
                  "features": {"name": "sift", "params": {"nfeatures": 500, "ratio": 0.75,
                                                          "upright": False, "index": "kdtree"}},
                  "min_matches": 7, "models": 4, "keypoints": 30 + 32 + 33, "locations": 3,
-                 "targets": 1,
+                 "views": 9, "targets": 1,
                  "detections_per_location": {"min": 2, "mean": pytest.approx(8 / 3), "max": 3}}
     assert json.dumps(s)
 
@@ -192,9 +205,21 @@ def saved(tmp_path: Path) -> Path:
 
 def test_newer_and_foreign_format(saved: Path) -> None:
     rewrite(saved, lambda h: h.update(version=MAP_VERSION + 1))
-    expect_error(saved, ":header.version:", "version 2", "newer vtm-bt")
+    expect_error(saved, ":header.version:", f"version {MAP_VERSION}", "newer vtm-bt")
     rewrite(saved, lambda h: h.update(version=1, format="other-map"))
     expect_error(saved, ":header.format:", MAP_FORMAT, "other-map")
+
+
+def test_a_version_2_map_loads_without_views(saved: Path) -> None:
+    def as_version_2(h: dict) -> None:
+        h.update(version=2)
+        for entry in h["locations"]:
+            entry.pop("views")
+
+    rewrite(saved, as_version_2)
+    loaded = load_map(saved)
+    assert [loc.views for loc in loaded.locations] == [()] * 3
+    assert loaded.locations[1].view_heading == pytest.approx(math.radians(70.0))
 
 
 def test_a_version_1_map_was_taught_facing_the_pose_heading(saved: Path) -> None:
@@ -202,6 +227,7 @@ def test_a_version_1_map_was_taught_facing_the_pose_heading(saved: Path) -> None
         h.update(version=1)
         for entry in h["locations"]:
             entry.pop("view")
+            entry.pop("views")
 
     rewrite(saved, as_version_1)
     loaded = load_map(saved)
@@ -223,6 +249,20 @@ def test_inconsistent_arrays(saved: Path) -> None:
     expect_error(saved, ":descriptors:")
 
 
+def test_inconsistent_view_arrays(saved: Path) -> None:
+    good = dict(np.load(saved, allow_pickle=False))
+    rewrite(saved, view_offsets=good["view_offsets"][:-1])
+    expect_error(saved, ":view_offsets:", "10 integers", "views of all locations")
+    rewrite(saved, view_offsets=good["view_offsets"],
+            view_descriptors=good["view_descriptors"].astype(np.uint8))
+    expect_error(saved, ":view_descriptors:", "like the models'", "float32, 128 wide")
+    rewrite(saved, view_descriptors=good["view_descriptors"][:, :64])
+    expect_error(saved, ":view_descriptors:", "128 wide")
+    with open(saved, "wb") as f:
+        np.savez(f, **{k: v for k, v in good.items() if k != "view_keypoints"})
+    expect_error(saved, ":view_keypoints:", "missing")
+
+
 def test_bad_header_entries(saved: Path) -> None:
     pristine = saved.read_bytes()
 
@@ -242,6 +282,10 @@ def test_bad_header_entries(saved: Path) -> None:
     expect_error(broken(lambda h: h["locations"][2].update(index=5)), ":locations[2].index:")
     expect_error(broken(lambda h: h["locations"][0].update(view="north")),
                  ":locations[0].view:", "a number")
+    expect_error(broken(lambda h: h["locations"][1]["views"][2].pop("pitch")),
+                 ":locations[1].views[2].pitch:", "missing")
+    expect_error(broken(lambda h: h["locations"][2]["views"].pop()), ":view_offsets:",
+                 "9 integers")
     expect_error(broken(lambda h: h["models"][0].update(image_size="big")),
                  ":models[0].image_size:", "a list")
     expect_error(broken(lambda h: h["models"].pop()), ":offsets:", "4 integers")

@@ -6,8 +6,11 @@ through ``BehaviourTree.setup(navigation=...)``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+import numpy as np
+
+from vtm_bt.localisation.bag_of_words import BagOfWords
 from vtm_bt.localisation.pruning import SearchSpace
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.vision.features import FeatureBackend, backend_from_config
@@ -22,6 +25,19 @@ class Navigation:
     backend: FeatureBackend
     bank: ModelBank
     search: SearchSpace
+    _bag_of_words: BagOfWords | None = field(default=None, repr=False)
+
+    def bag_of_words(self) -> BagOfWords:
+        """The bag-of-words baseline over this map (vocabulary fitted on first use).
+
+        Raises:
+            ValueError: the map keeps no taught views (version 2 or older).
+        """
+        if self._bag_of_words is None:
+            self._bag_of_words = BagOfWords.fit(
+                np.concatenate([m.descriptors for m in self.taught.models]),
+                self.taught.locations)
+        return self._bag_of_words
 
     @classmethod
     def from_map(cls, taught: TaughtMap) -> Navigation:

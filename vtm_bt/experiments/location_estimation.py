@@ -3,7 +3,8 @@
 The path is taught once; then ``passes`` seeded passes run along it as in experiment 1 (the robot
 given its true location, correcting against it and walking on with walk noise), and at every
 location the look-around's detections are stored. Offline, every observation is classified by
-eq. 4.7 with each property subset, and by the baselines (most matches, bag of visual words);
+eq. 4.7 with each property subset, and by the baselines (most matches, and a bag of visual words
+over the views taught at each location);
 a classification counts as a success within n when it is at most n locations from the true
 one. The random baseline is a uniform guess among the L locations.
 """
@@ -14,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from vtm_bt.experiments.baselines import BowIndex, BowVocabulary, most_matches
 from vtm_bt.experiments.common import cached_map, resolve_world
 from vtm_bt.experiments.parallel import run_jobs
-from vtm_bt.experiments.path_formation import PassJob, repeat_pass, taught_views
+from vtm_bt.experiments.path_formation import PassJob, repeat_pass
 from vtm_bt.experiments.plots import line_plot
 from vtm_bt.experiments.stats import random_within_rates, within_rates
-from vtm_bt.localisation.estimate import estimate_location
+from vtm_bt.localisation.bag_of_words import BagOfWords
+from vtm_bt.localisation.estimate import estimate_location, most_matches
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.vision.detection import PROPERTY_NAMES
 
@@ -61,13 +62,10 @@ def location_estimation(world: str = "maze9", path: str | None = "maze9", passes
     map_file = str(cached_map(world_file, path, embodiment_name, features, cache, quiet))
     taught = load_map(map_file)
     locations = sorted(taught.locations, key=lambda loc: loc.index)
-    vocabulary = BowVocabulary.fit(np.concatenate([m.descriptors for m in taught.models]),
-                                   words, seed)
-    places = BowIndex(np.stack([vocabulary.counts(np.concatenate([d for _, d in views]))
-                                for views in taught_views(world_file, map_file,
-                                                          embodiment_name)]))
+    bow = BagOfWords.fit(np.concatenate([m.descriptors for m in taught.models]), locations,
+                         words, seed)
     jobs = [PassJob(world_file, map_file, embodiment_name, "eq4.9", seed + r,
-                    vocabulary=vocabulary.centres) for r in range(passes)]
+                    vocabulary=bow.vocabulary.centres) for r in range(passes)]
     runs = run_jobs(repeat_pass, jobs, workers, "location estimation", quiet)
     stops = [s for run in runs for s in run["stops"]]
     true = [s["location"] for s in stops]
@@ -77,13 +75,12 @@ def location_estimation(world: str = "maze9", path: str | None = "maze9", passes
                                      scale=scale).location for s in stops]
         rates[name] = [round(r, 4) for r in within_rates(true, guesses, neighbours)]
         failed[name] = sum(g is None for g in guesses)
-    matched = [most_matches(s["detections"], locations) for s in stops]
-    bow = [places.best(np.array(s["words"])) for s in stops]
-    bow = [locations[b].index if b is not None else None for b in bow]
+    matched = [most_matches(s["detections"], locations).location for s in stops]
+    worded = [bow.estimate_counts(np.array(s["words"])).location for s in stops]
     baselines = {"random": [round(r, 4) for r in random_within_rates(len(locations),
                                                                      neighbours)],
                  "most matches": [round(r, 4) for r in within_rates(true, matched, neighbours)],
-                 "bag of words": [round(r, 4) for r in within_rates(true, bow, neighbours)]}
+                 "bag of words": [round(r, 4) for r in within_rates(true, worded, neighbours)]}
     best = max(rates, key=lambda k: (rates[k][0], rates[k][min(1, len(neighbours) - 1)]))
     return {"experiment": "location-estimation", "world": world_file, "path": taught.path,
             "embodiment": embodiment_name, "seed": seed, "passes": passes, "scale": scale,

@@ -13,15 +13,15 @@ locations 1..L-1 (location 0 only shows the placement). ``restart=True`` instead
 at each location's trained pose perturbed before every leg (no accumulation).
 
 The heading correction is eq. 4.9 (``"eq4.9"``) or the Bearnav baseline (``"bearnav"``, against
-the views rendered at the trained pose); both run with the same seeds. Bearnav repeats a path
-by replaying the taught odometry and corrects the heading from the image shift, which only
-works within about half the field of view; so at each location it first turns by the taught
-heading change (trained heading i minus trained heading i - 1), then corrects.
+the views taught at the location, ``vtm_bt.localisation.bearnav``); both run with the same
+seeds. Bearnav repeats a path by replaying the taught odometry and corrects the heading from
+the image shift, which only works within about half the field of view; so at each location it
+first turns by the taught heading change (trained heading i minus trained heading i - 1), then
+corrects.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -31,17 +31,19 @@ import numpy as np
 from vtm_bt.drivers.base import wait_until_idle
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import Embodiment, embodiment
-from vtm_bt.experiments.baselines import BowVocabulary, bearnav_turn, horizontal_shifts
 from vtm_bt.experiments.common import cached_map, resolve_world
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.plots import bar_plot, pose_arrows, side_by_side
 from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.localisation.bag_of_words import BowVocabulary
+from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import heading_correction
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import Location, TaughtMap
 from vtm_bt.mapping.teach import look_around
 from vtm_bt.navigation import Navigation
 from vtm_bt.vision.detector import Detector
+from vtm_bt.vision.properties import best_views
 from vtm_bt.world.loader import load_world
 
 METHODS = ("eq4.9", "bearnav")
@@ -79,34 +81,8 @@ def _perturb(pose: Pose, rng: np.random.Generator, offset: tuple[float, float]) 
                 wrap_angle(pose.theta + float(rng.uniform(-offset[1], offset[1]))))
 
 
-@functools.lru_cache(maxsize=4)
-def taught_views(world_file: str, map_file: str, embodiment_name: str
-                  ) -> tuple[tuple[tuple[np.ndarray, np.ndarray], ...], ...]:
-    """Features (keypoints, descriptors) of every view at every trained pose, as teaching saw
-    them: what the Bearnav baseline and the BOW places are taught with (once per process)."""
-    world, taught = load_world(world_file), load_map(map_file)
-    emb = embodiment(embodiment_name)
-    nav = Navigation.from_map(taught)
-    driver = SimDriver(world, emb.robot)
-    views = []
-    for loc in _ordered(taught):
-        driver.teleport(loc.view_pose)
-        views.append(tuple(nav.backend.extract(f.image) for f in look_around(driver, emb.views)))
-    return tuple(views)
-
-
 def _ordered(taught: TaughtMap) -> list[Location]:
     return sorted(taught.locations, key=lambda loc: loc.index)
-
-
-def _turn(job: PassJob, detections: list, frames: list, location: Location,
-          taught_views: tuple, backend: Any) -> float | None:
-    if job.method == "eq4.9":
-        return heading_correction(detections, location)
-    shifts = [horizontal_shifts(*backend.extract(f.image), *taught)
-              for f, taught in zip(frames, taught_views, strict=True)]
-    turn = bearnav_turn(np.concatenate(shifts) if shifts else np.zeros(0), frames[0].focal_px)
-    return None if turn is None else wrap_angle(turn + location.steer_offset)
 
 
 def repeat_pass(job: PassJob) -> dict[str, Any]:
@@ -123,8 +99,6 @@ def repeat_pass(job: PassJob) -> dict[str, Any]:
                        start=_perturb(locations[0].pose, rng, job.offset))
     nav = Navigation.from_map(taught)
     detector = Detector(nav.backend, nav.bank, min_matches=taught.min_matches)
-    views = (taught_views(job.world_file, job.map_file, job.embodiment)
-             if job.method == "bearnav" else ())
     vocabulary = BowVocabulary(job.vocabulary) if job.vocabulary is not None else None
     stops = []
     for i, loc in enumerate(locations):
@@ -134,8 +108,11 @@ def repeat_pass(job: PassJob) -> dict[str, Any]:
             driver.turn(wrap_angle(loc.pose.theta - locations[i - 1].pose.theta))
             wait_until_idle(driver)
         frames = look_around(driver, emb.views)
-        detections = detector.detect(frames)
-        turn = _turn(job, detections, frames, loc, views[i] if views else (), nav.backend)
+        seen = [detector.detect_and_describe(f) for f in frames]
+        detections = best_views(d for found, _ in seen for d in found)
+        views = [view for _, view in seen]
+        turn = (heading_correction(detections, loc) if job.method == "eq4.9"
+                else bearnav_correction(views, loc, frames[0].focal_px))
         if turn:
             driver.turn(max(-MAX_TURN, min(MAX_TURN, turn)))
             wait_until_idle(driver)
@@ -147,8 +124,8 @@ def repeat_pass(job: PassJob) -> dict[str, Any]:
             "corrected": turn is not None}
         if vocabulary is not None:
             stop["detections"] = [d.without_keypoints() for d in detections]
-            described = [nav.backend.extract(f.image)[1] for f in frames]
-            stop["words"] = vocabulary.counts(np.concatenate(described)).tolist()
+            stop["words"] = vocabulary.counts(np.concatenate([v.descriptors for v in views])
+                                              ).tolist()
         stops.append(stop)
         if i + 1 < len(locations):
             driver.walk(loc.pose.distance_to(locations[i + 1].pose))

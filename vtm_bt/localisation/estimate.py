@@ -219,3 +219,30 @@ def estimate_location(detections: Sequence[Detection], locations: Sequence[Locat
         return _not_enough("too few shared objects", len(chosen), ranking)
     return Estimate(index, distance, by_index[index].is_target, shared, len(chosen), "ok",
                     ranking)
+
+
+def most_matches(detections: Sequence[Detection], locations: Sequence[Location],
+                 candidates: Collection[int] | None = None) -> Estimate:
+    """The peer of eq. 4.7 "most matches": the location whose stored objects got the most
+    matches now (the sum of the current matches of the objects it stores).
+
+    Returns:
+        An estimate with ``distance`` = minus that sum; ties go to the location sharing more
+        objects, then the lower index; no location when no candidate stores a detected object.
+    """
+    chosen = [loc for loc in locations if candidates is None or loc.index in candidates]
+    if not detections:
+        return _not_enough("no detections", len(chosen))
+    now = {d.model: d.matches for d in detections}
+    scored = []
+    for loc in chosen:
+        shared = [m for m in loc.detections if m in now]
+        if shared:
+            scored.append((loc.index, -float(sum(now[m] for m in shared)), len(shared)))
+    if not scored:
+        return _not_enough("no shared objects", len(chosen))
+    scored.sort(key=lambda r: (r[1], -r[2], r[0]))
+    index, distance, shared_count = scored[0]
+    winner = next(loc for loc in chosen if loc.index == index)
+    return Estimate(index, distance, winner.is_target, shared_count, len(chosen), "ok",
+                    tuple(scored))

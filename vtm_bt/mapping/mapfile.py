@@ -1,18 +1,22 @@
 """The map file: one versioned, atomically written, validated file holding a taught path.
 
 Layout: a numpy ``.npz`` zip archive (written by ``numpy.savez``, read with
-``allow_pickle=False``) of four arrays:
+``allow_pickle=False``) of seven arrays:
 
 - ``header``: the UTF-8 bytes of a JSON object (uint8, 1-D) - ``format`` ("vtm-bt-map"),
-  ``version`` (2), ``world``, ``path``, ``embodiment``, ``features`` ({name, params}),
+  ``version`` (3), ``world``, ``path``, ``embodiment``, ``features`` ({name, params}),
   ``min_matches``, ``models`` (per model: id, image_size [w, h] px, pose [x, y, deg],
   camera_yaw deg) and ``locations`` (per location: index, pose [x, y, deg], target, view deg
-  (the heading it was taught facing; version 2, version 1 maps were taught facing the pose's
-  heading), and its detections with every Detection field but the keypoints; body_x/body_y
-  in degrees, centroid/box in px, covariances in px^2, time in s).
+  (the heading it was taught facing; since version 2, version 1 maps were taught facing the
+  pose's heading), its detections with every Detection field but the keypoints (body_x/body_y
+  in degrees, centroid/box in px, covariances in px^2, time in s), and ``views``, the images
+  taught there: [{camera, yaw deg, pitch deg}] (since version 3)).
 - ``keypoints``: (N, 2) float32, the keypoints of all models one after the other (px).
 - ``descriptors``: (N, D) float32 or uint8, in the same order.
 - ``offsets``: (M + 1,) int64; model i owns rows ``offsets[i]:offsets[i + 1]``.
+- ``view_keypoints``, ``view_descriptors``, ``view_offsets``: the same for the views of all
+  locations, in the order the header lists them (since version 3; older maps load with no
+  views, and the baselines that need them say so).
 
 Saving writes a temporary file beside the target, fsyncs it and renames it over the target, so
 a crash leaves either the old map or the new one. Loading checks everything it relies on and
@@ -35,14 +39,16 @@ import numpy as np
 
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap
+from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap, ViewFeatures
 from vtm_bt.vision.detection import Detection
 
 MAP_FORMAT = "vtm-bt-map"
-MAP_VERSION = 2
+MAP_VERSION = 3
+VIEWS_SINCE = 3
 
 _ZIP_MAGIC = b"PK\x03\x04"
 _ARRAYS = ("keypoints", "descriptors", "offsets")
+_VIEW_ARRAYS = ("view_keypoints", "view_descriptors", "view_offsets")
 _DESCRIPTOR_DTYPES = (np.dtype(np.float32), np.dtype(np.uint8))
 
 
@@ -74,29 +80,35 @@ def _header_out(taught: TaughtMap) -> dict[str, Any]:
                     "camera_yaw": math.degrees(m.camera_yaw)} for m in taught.models],
         "locations": [{"index": loc.index, "pose": _pose_out(loc.pose), "target": loc.is_target,
                        "view": math.degrees(loc.view_heading),
+                       "views": [{"camera": v.camera, "yaw": math.degrees(v.yaw),
+                                  "pitch": math.degrees(v.pitch)} for v in loc.views],
                        "detections": [_detection_out(d) for d in loc.detections.values()]}
                       for loc in taught.locations],
     }
 
 
-def _arrays_out(models: tuple[ObjectModel, ...]) -> dict[str, np.ndarray]:
-    layouts = {(np.asarray(m.descriptors).dtype, np.shape(m.descriptors)[1:]) for m in models}
+def _arrays_out(rows: list[tuple[str, np.ndarray, np.ndarray]],
+                prefix: str = "") -> dict[str, np.ndarray]:
+    """keypoints / descriptors / offsets arrays of (owner, keypoints, descriptors) rows."""
+    layouts = {(np.asarray(d).dtype, np.shape(d)[1:]) for _, _, d in rows}
     if len(layouts) > 1:
-        raise ValueError(f"all models need descriptors of one dtype and width, found {layouts}")
+        raise ValueError(f"all {prefix or 'model'}s need descriptors of one dtype and width, "
+                         f"found {layouts}")
     dtype, tail = layouts.pop() if layouts else (np.dtype(np.float32), (0,))
     if dtype not in _DESCRIPTOR_DTYPES or len(tail) != 1:
         raise ValueError(f"descriptors must be (N, D) float32 or uint8, found {dtype} {tail}")
-    for m in models:
-        if len(m.keypoints) != len(m.descriptors):
-            raise ValueError(f"model {m.id}: {len(m.keypoints)} keypoints but "
-                             f"{len(m.descriptors)} descriptors")
-    sizes = [len(m.keypoints) for m in models]
+    for owner, k, d in rows:
+        if len(k) != len(d):
+            raise ValueError(f"{owner}: {len(k)} keypoints but {len(d)} descriptors")
+    sizes = [len(k) for _, k, _ in rows]
     return {
-        "keypoints": np.concatenate([np.asarray(m.keypoints, np.float32).reshape(-1, 2)
-                                     for m in models] or [np.zeros((0, 2), np.float32)]),
-        "descriptors": np.concatenate([m.descriptors for m in models]
-                                      or [np.zeros((0, tail[0]), dtype)]),
-        "offsets": np.concatenate([[0], np.cumsum(sizes, dtype=np.int64)]).astype(np.int64),
+        f"{prefix}keypoints": np.concatenate([np.asarray(k, np.float32).reshape(-1, 2)
+                                              for _, k, _ in rows]
+                                             or [np.zeros((0, 2), np.float32)]),
+        f"{prefix}descriptors": np.concatenate([d for _, _, d in rows]
+                                               or [np.zeros((0, tail[0]), dtype)]),
+        f"{prefix}offsets": np.concatenate([[0], np.cumsum(sizes, dtype=np.int64)]
+                                           ).astype(np.int64),
     }
 
 
@@ -123,7 +135,10 @@ def save_map(taught: TaughtMap, path: str | Path) -> None:
     """
     path = Path(path)
     header = json.dumps(_header_out(taught), separators=(",", ":")).encode("utf-8")
-    arrays = _arrays_out(taught.models)
+    arrays = _arrays_out([(f"model {m.id}", m.keypoints, m.descriptors) for m in taught.models])
+    arrays.update(_arrays_out([(f"location {loc.index} view {j}", v.keypoints, v.descriptors)
+                               for loc in taught.locations for j, v in enumerate(loc.views)],
+                              "view_"))
     tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
     try:
         with open(tmp, "xb") as f:
@@ -210,7 +225,8 @@ def _read_archive(source: str, path: Path) -> dict[str, np.ndarray]:
             if "header" not in npz.files:
                 raise InputError(source, "header", "a 'header' entry; this zip archive is "
                                                    "not a vtm-bt map")
-            return {name: npz[name] for name in ("header", *_ARRAYS) if name in npz.files}
+            return {name: npz[name] for name in ("header", *_ARRAYS, *_VIEW_ARRAYS)
+                    if name in npz.files}
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as e:
         raise InputError(source, None, f"a complete vtm-bt map file; it is truncated or "
                                        f"damaged ({e})") from None
@@ -236,22 +252,24 @@ def _decode_header(source: str, raw: np.ndarray) -> dict[str, Any]:
     return header
 
 
-def _check_arrays(source: str, arrays: dict[str, np.ndarray], models: int) -> None:
-    for name in _ARRAYS:
+def _check_arrays(source: str, arrays: dict[str, np.ndarray], owners: int, prefix: str = "",
+                  owner: str = "models") -> None:
+    names = [f"{prefix}{n}" for n in _ARRAYS]
+    for name in names:
         if name not in arrays:
             raise InputError(source, name, f"a {name!r} array; it is missing")
-    kp, desc, off = arrays["keypoints"], arrays["descriptors"], arrays["offsets"]
+    kp, desc, off = (arrays[n] for n in names)
     if kp.dtype != np.float32 or kp.ndim != 2 or kp.shape[1] != 2:
-        raise InputError(source, "keypoints",
+        raise InputError(source, names[0],
                          f"an (N, 2) float32 array, found {kp.dtype} {kp.shape}")
     if desc.dtype not in _DESCRIPTOR_DTYPES or desc.ndim != 2 or len(desc) != len(kp):
-        raise InputError(source, "descriptors", f"an ({len(kp)}, D) float32 or uint8 array, "
-                                                f"found {desc.dtype} {desc.shape}")
-    if off.dtype.kind not in "iu" or off.shape != (models + 1,):
-        raise InputError(source, "offsets", f"{models + 1} integers (one more than the models), "
-                                            f"found {off.dtype} {off.shape}")
+        raise InputError(source, names[1], f"an ({len(kp)}, D) float32 or uint8 array, "
+                                           f"found {desc.dtype} {desc.shape}")
+    if off.dtype.kind not in "iu" or off.shape != (owners + 1,):
+        raise InputError(source, names[2], f"{owners + 1} integers (one more than the "
+                                           f"{owner}), found {off.dtype} {off.shape}")
     if off[0] != 0 or off[-1] != len(kp) or np.any(np.diff(off) < 0):
-        raise InputError(source, "offsets", f"non-decreasing offsets from 0 to {len(kp)}")
+        raise InputError(source, names[2], f"non-decreasing offsets from 0 to {len(kp)}")
 
 
 def _models_in(h: _Header, entries: list[dict[str, Any]],
@@ -289,9 +307,38 @@ def _detection_in(h: _Header, entry: dict[str, Any], where: str, models: int) ->
         camera=h.get(entry, "camera", "a string", where))
 
 
-def _locations_in(h: _Header, header: dict[str, Any], models: int) -> tuple[Location, ...]:
-    locations = []
-    for i, entry in enumerate(h.items(header, "locations")):
+def _views_in(h: _Header, entry: dict[str, Any], where: str, arrays: dict[str, np.ndarray],
+              first: int) -> tuple[ViewFeatures, ...]:
+    """The views of one location; ``first`` is the number of views listed before it."""
+    views = []
+    off = arrays["view_offsets"]
+    for j, v in enumerate(h.items(entry, "views", where)):
+        place, row = f"{where}.views[{j}]", first + j
+        a, b = int(off[row]), int(off[row + 1])
+        views.append(ViewFeatures(
+            camera=h.get(v, "camera", "a string", place),
+            yaw=math.radians(h.get(v, "yaw", "a number", place)),
+            pitch=math.radians(h.get(v, "pitch", "a number", place)),
+            keypoints=arrays["view_keypoints"][a:b],
+            descriptors=arrays["view_descriptors"][a:b]))
+    return tuple(views)
+
+
+def _locations_in(h: _Header, header: dict[str, Any], models: int,
+                  arrays: dict[str, np.ndarray]) -> tuple[Location, ...]:
+    with_views = header["version"] >= VIEWS_SINCE
+    entries = h.items(header, "locations")
+    if with_views:
+        counts = [len(h.items(e, "views", f"locations[{i}]")) for i, e in enumerate(entries)]
+        _check_arrays(h.source, arrays, sum(counts), "view_", "views of all locations")
+        model_desc, view_desc = arrays["descriptors"], arrays["view_descriptors"]
+        if len(view_desc) and (view_desc.dtype, view_desc.shape[1]) != (model_desc.dtype,
+                                                                        model_desc.shape[1]):
+            raise h.fail("view_descriptors", f"descriptors like the models' ({model_desc.dtype}"
+                                             f", {model_desc.shape[1]} wide), found "
+                                             f"{view_desc.dtype} {view_desc.shape}")
+    locations, first = [], 0
+    for i, entry in enumerate(entries):
         where = f"locations[{i}]"
         if h.get(entry, "index", "an integer", where) != i:
             raise h.fail(f"{where}.index", f"{i} (locations are numbered in order)")
@@ -304,9 +351,11 @@ def _locations_in(h: _Header, header: dict[str, Any], models: int) -> tuple[Loca
             detections[detection.model] = detection
         view = (math.radians(h.get(entry, "view", "a number", where)) if "view" in entry
                 else None)
+        views = _views_in(h, entry, where, arrays, first) if with_views else ()
+        first += len(views)
         locations.append(Location(index=i, pose=h.pose(entry, where),
                                   is_target=h.get(entry, "target", "true or false", where),
-                                  detections=detections, view=view))
+                                  detections=detections, view=view, views=views))
     return tuple(locations)
 
 
@@ -340,7 +389,7 @@ def load_map(path: str | Path) -> TaughtMap:
         world=h.get(header, "world", "a string"), path=h.get(header, "path", "a string"),
         embodiment=h.get(header, "embodiment", "a string"),
         features=FeatureConfig(h.get(features, "name", "a string", "features"), dict(params)),
-        models=models, locations=_locations_in(h, header, len(models)),
+        models=models, locations=_locations_in(h, header, len(models), arrays),
         min_matches=h.get(header, "min_matches", "an integer"))
 
 
@@ -356,6 +405,7 @@ def map_summary(taught: TaughtMap) -> dict[str, Any]:
         "models": len(taught.models),
         "keypoints": int(sum(len(m.keypoints) for m in taught.models)),
         "locations": len(taught.locations),
+        "views": int(sum(len(loc.views) for loc in taught.locations)),
         "targets": len(taught.targets),
         "detections_per_location": {
             "min": min(counts, default=0),

@@ -1,7 +1,9 @@
 """The taught map as plain dataclasses: object models and training locations.
 
 An object model is one training image (section 4.3.2): its keypoints (pixels) and descriptors.
-A training location is a pose with the detections the robot stored there (section 5.3).
+A training location is a pose with the detections the robot stored there (section 5.3), and
+the strongest keypoints of every view it took there (what the peers of the thesis' method -
+the bag of visual words and the Bearnav heading correction - compare against).
 """
 
 from __future__ import annotations
@@ -35,17 +37,37 @@ class ObjectModel:
     camera_yaw: float = 0.0
 
 
+@dataclass(frozen=True, eq=False)
+class ViewFeatures:
+    """The keypoints of one camera image taken at a training location.
+
+    Attributes:
+        camera: the camera's name in the robot spec.
+        yaw, pitch: camera angles relative to the body, radians (as ``Frame``).
+        keypoints: (N, 2) float32 pixel coordinates, strongest first.
+        descriptors: (N, D) float32 or uint8 descriptors, in the same order.
+    """
+
+    camera: str
+    yaw: float
+    pitch: float
+    keypoints: np.ndarray
+    descriptors: np.ndarray
+
+
 @dataclass(frozen=True)
 class Location:
     """A training location: pose (metres; its heading, radians, is where the robot should head
     from here), target flag, the detections stored there, and the heading the robot faced when
-    they were taken (``view``, radians; None: ``pose.theta``)."""
+    they were taken (``view``, radians; None: ``pose.theta``), and the features of the images
+    taken there (``views``; empty in maps of version 2 and older)."""
 
     index: int
     pose: Pose
     is_target: bool
     detections: dict[int, Detection] = field(default_factory=dict)
     view: float | None = None
+    views: tuple[ViewFeatures, ...] = field(default=(), compare=False, repr=False)
 
     @property
     def view_heading(self) -> float:

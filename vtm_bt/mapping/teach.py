@@ -24,6 +24,7 @@ from vtm_bt.mapping.model import Location, ObjectModel, TaughtMap
 from vtm_bt.vision.detector import Detector, build_models
 from vtm_bt.vision.features import FeatureBackend
 from vtm_bt.vision.model_bank import ModelBank
+from vtm_bt.vision.properties import best_views
 
 Tick = Callable[[], None]
 
@@ -90,18 +91,23 @@ def collect_images(driver: Driver, route: np.ndarray, spacing: float,
     return images
 
 
+VIEW_KEYPOINTS = 200
+"""Keypoints kept per image of a training location (strongest first), for the baselines."""
+
+
 def teach_locations(driver: Driver, detector: Detector, locations: Sequence[TrainingLocation],
-                    views: Sequence[tuple[float, float]],
-                    tick: Tick | None = None) -> list[Location]:
+                    views: Sequence[tuple[float, float]], tick: Tick | None = None,
+                    keep: int = VIEW_KEYPOINTS) -> list[Location]:
     """Visit each training location facing its view heading, look around, store what is
-    detected."""
+    detected and the ``keep`` strongest keypoints of every image."""
     taught = []
     for loc in locations:
         go_to(driver, Pose(loc.pose.x, loc.pose.y, loc.view))
-        detections = detector.detect(look_around(driver, views))
+        seen = [detector.detect_and_describe(f, keep=keep) for f in look_around(driver, views)]
+        detections = best_views(d for found, _ in seen for d in found)
         taught.append(Location(index=loc.index, pose=loc.pose, is_target=loc.is_target,
                                detections={d.model: d.without_keypoints() for d in detections},
-                               view=loc.view))
+                               view=loc.view, views=tuple(view for _, view in seen)))
         if tick:
             tick()
     return taught

@@ -14,7 +14,7 @@ import numpy as np
 
 from vtm_bt.drivers.base import Frame
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import ObjectModel
+from vtm_bt.mapping.model import ObjectModel, ViewFeatures
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.features import FeatureBackend
 from vtm_bt.vision.model_bank import ModelBank
@@ -46,11 +46,25 @@ class Detector:
                      ) -> list[Detection]:
         """The detections in one frame, most votes first; [] when the frame has fewer
         keypoints than ``min_matches`` (a plain wall)."""
-        keypoints, descriptors = self.backend.extract(frame.image)
+        return self.detect_features(frame, *self.backend.extract(frame.image), subset)
+
+    def detect_features(self, frame: Frame, keypoints: np.ndarray, descriptors: np.ndarray,
+                        subset: Collection[int] | None = None) -> list[Detection]:
+        """``detect_frame`` on features already extracted from ``frame`` by this backend."""
         if len(keypoints) < max(self.min_matches, 2):
             return []
         matches = self.bank.match(descriptors, keypoints, subset, self.min_matches, self.verify)
         return [detection_from_match(m, frame) for m in matches if len(m.query_points) >= 2]
+
+    def detect_and_describe(self, frame: Frame, subset: Collection[int] | None = None,
+                            keep: int | None = None) -> tuple[list[Detection], ViewFeatures]:
+        """``detect_frame`` and the frame's features from one extraction: its ``keep``
+        strongest keypoints (all when None), strongest first."""
+        keypoints, descriptors, responses = self.backend.extract_ranked(frame.image)
+        found = self.detect_features(frame, keypoints, descriptors, subset)
+        order = np.argsort(-responses, kind="stable")[:keep]
+        return found, ViewFeatures(frame.camera, frame.yaw, frame.pitch, keypoints[order],
+                                   descriptors[order])
 
     def detect(self, frames: Sequence[Frame], subset: Collection[int] | None = None
                ) -> list[Detection]:

@@ -73,6 +73,12 @@ class FeatureBackend(ABC):
             (N, 2) float32 keypoint coordinates in pixels of ``image``, and (N, D) descriptors
             (float32, or uint8 for binary backends). N may be 0 (a plain wall).
         """
+        points, descriptors, _ = self.extract_ranked(image)
+        return points, descriptors
+
+    def extract_ranked(self, image: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``extract`` plus each keypoint's detector response, (N,) float32 (larger: stronger),
+        in the same order as the keypoints."""
         if image.dtype != np.uint8 or image.ndim not in (2, 3):
             raise ValueError(f"expected an (H, W) or (H, W, 3) uint8 image, got "
                              f"{image.shape} {image.dtype}")
@@ -83,11 +89,13 @@ class FeatureBackend(ABC):
         keypoints, descriptors = self._extractor.detectAndCompute(grey, None)
         dtype = np.uint8 if self.binary else np.float32
         if descriptors is None or not keypoints:
-            return np.zeros((0, 2), np.float32), np.zeros((0, self.descriptor_size), dtype)
+            return (np.zeros((0, 2), np.float32), np.zeros((0, self.descriptor_size), dtype),
+                    np.zeros(0, np.float32))
         points = np.array([kp.pt for kp in keypoints], np.float32)
         if self.scale != 1.0:
             points = (points + 0.5) / self.scale - 0.5
-        return points, descriptors.astype(dtype, copy=False)
+        responses = np.array([kp.response for kp in keypoints], np.float32)
+        return points, descriptors.astype(dtype, copy=False), responses
 
 
 class SiftBackend(FeatureBackend):

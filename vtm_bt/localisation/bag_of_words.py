@@ -1,45 +1,24 @@
-"""The thesis' peers, measured on the same routes and seeds (issue 5, item 5).
+"""Bag of visual words: the place-recognition peer of eq. 4.7 (issue 5, item 5).
 
-Location estimation, beside eq. 4.7:
-
-- ``most_matches``: the stored location whose objects got the most matches now (the sum of
-  the current matches of the objects it stores);
-- a bag of visual words: a k-means vocabulary over the map's descriptors, one tf-idf word
-  histogram per stored location (from the views taken there while teaching), and the location
-  whose histogram has the largest cosine similarity with the current look-around's.
-
-Heading correction, beside eq. 4.9: a Bearnav-style correction, the mode of the histogram of the
-horizontal pixel shifts of keypoints matched between the current and the taught view (same
-camera, same head angles), turned into an angle with the focal length:
-``turn = -atan(shift / f)`` (a scene shifted right means the robot turned left: turn right).
-
-Plain numpy and OpenCV on arrays; no simulator, no files.
+A k-means vocabulary over the map's object-model descriptors; one tf-idf word histogram per
+stored location, from the keypoints of the images taught there (``Location.views``); the
+estimate is the location whose histogram has the largest cosine similarity with the current
+look-around's. Plain numpy and OpenCV on arrays.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import cv2
 import numpy as np
 
+from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 
-
-def most_matches(detections: Sequence[Detection], locations: Sequence[Location]) -> int | None:
-    """Index of the location whose stored objects got the most current matches.
-
-    Ties go to the lower location index; None when no location stores a detected object.
-    """
-    now = {d.model: d.matches for d in detections}
-    best, best_score = None, 0
-    for loc in sorted(locations, key=lambda loc: loc.index):
-        score = sum(now.get(m, 0) for m in loc.detections)
-        if score > best_score:
-            best, best_score = loc.index, score
-    return best
+WORDS = 200
+"""Vocabulary size: 200 words over 9 to 90 places (experiment 2 and the navigation worlds)."""
 
 
 def _as_float(descriptors: np.ndarray) -> np.ndarray:
@@ -135,38 +114,68 @@ class BowIndex:
         return int(np.argmax(s)) if float(np.max(s)) > 0.0 else None
 
 
-def horizontal_shifts(now_points: np.ndarray, now_descriptors: np.ndarray,
-                      taught_points: np.ndarray, taught_descriptors: np.ndarray,
-                      ratio: float = 0.8) -> np.ndarray:
-    """Horizontal pixel shift (u now - u taught) of every keypoint pair passing Lowe's ratio
-    test between two views (L2 for float descriptors, Hamming for binary)."""
-    if len(now_descriptors) < 2 or len(taught_descriptors) < 2:
-        return np.zeros(0)
-    norm = cv2.NORM_HAMMING if now_descriptors.dtype == np.uint8 else cv2.NORM_L2
-    pairs = cv2.BFMatcher(norm).knnMatch(now_descriptors, taught_descriptors, k=2)
-    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < ratio * p[1].distance]
-    return np.array([now_points[m.queryIdx][0] - taught_points[m.trainIdx][0] for m in good],
-                    dtype=float)
-
-
-def bearnav_turn(shifts: np.ndarray, focal_px: float, bin_px: float = 10.0,
-                 min_votes: int = 3) -> float | None:
-    """Bearnav's heading correction from horizontal shifts: the mode of their histogram.
+class BagOfWords:
+    """The vocabulary and the places of a path: everything the bag-of-words estimate needs.
 
     Args:
-        shifts: horizontal shifts u now - u taught, pixels.
-        focal_px: focal distance, pixels.
-        bin_px: histogram bin width, pixels; the mode is the mean shift inside the fullest bin.
-        min_votes: fewer shifts than this give no correction.
+        vocabulary: the visual words.
+        locations: the stored locations, each with its taught views.
 
-    Returns:
-        The counter-clockwise turn in radians (-atan(mode / f)); None without enough shifts.
+    Raises:
+        ValueError: a location without taught views (a map of version 2 or older).
     """
-    shifts = np.asarray(shifts, dtype=float)
-    if len(shifts) < min_votes:
-        return None
-    bins = np.floor(shifts / bin_px).astype(int)
-    values, counts = np.unique(bins, return_counts=True)
-    mode_bin = values[np.argmax(counts)]
-    mode = float(shifts[bins == mode_bin].mean())
-    return -math.atan(mode / focal_px)
+
+    def __init__(self, vocabulary: BowVocabulary, locations: Sequence[Location]) -> None:
+        bare = [loc.index for loc in locations if not loc.views]
+        if bare or not locations:
+            raise ValueError(f"the bag of words needs the taught views of every location; "
+                             f"locations {bare[:5]} have none (teach the path again: maps "
+                             f"before version 3 do not keep them)" if bare else
+                             "the bag of words needs at least one location")
+        self.vocabulary = vocabulary
+        self.locations = tuple(locations)
+        self.index = BowIndex(np.stack([self.counts([v.descriptors for v in loc.views])
+                                        for loc in self.locations]))
+
+    @classmethod
+    def fit(cls, model_descriptors: np.ndarray, locations: Sequence[Location],
+            words: int = WORDS, seed: int = 0) -> BagOfWords:
+        """Fit the vocabulary on the models' descriptors, then index the locations."""
+        return cls(BowVocabulary.fit(model_descriptors, words, seed), locations)
+
+    def counts(self, descriptors: Sequence[np.ndarray]) -> np.ndarray:
+        """Word counts of the descriptors of several images, (k,) float."""
+        rows = [d for d in descriptors if len(d)]
+        if not rows:
+            return np.zeros(self.vocabulary.size)
+        return self.vocabulary.counts(np.concatenate(rows))
+
+    def estimate(self, descriptors: Sequence[np.ndarray],
+                 detections: Sequence[Detection] = ()) -> Estimate:
+        """The location whose words are most like those of the current images.
+
+        Args:
+            descriptors: the descriptors of every current image.
+            detections: the current detections, only to fill ``Estimate.shared``.
+
+        Returns:
+            An estimate with ``distance`` = 1 - cosine similarity; no location ("no words")
+            when nothing is similar.
+        """
+        return self.estimate_counts(self.counts(descriptors), detections)
+
+    def estimate_counts(self, counts: np.ndarray,
+                        detections: Sequence[Detection] = ()) -> Estimate:
+        """``estimate`` from the current images' word counts, (k,)."""
+        similarity = self.index.similarities(counts)
+        order = np.argsort(-similarity, kind="stable")
+        best = int(order[0])
+        if similarity[best] <= 0.0:
+            return Estimate(None, float("inf"), False, 0, len(self.locations), "no words")
+        seen = {d.model for d in detections}
+        shared = [len(seen & loc.detections.keys()) for loc in self.locations]
+        ranking = tuple((self.locations[i].index, float(1.0 - similarity[i]), shared[i])
+                        for i in order)
+        winner = self.locations[best]
+        return Estimate(winner.index, float(1.0 - similarity[best]), winner.is_target,
+                        shared[best], len(self.locations), "ok", ranking)
