@@ -22,7 +22,7 @@ from behaviours import keys
 from vtm_bt.drivers.base import Frame
 from vtm_bt.embodiment.profiles import embodiment
 from vtm_bt.embodiment.robots import NAO
-from vtm_bt.errors import DriverError
+from vtm_bt.errors import DriverError, VtmError
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.localisation.pruning import SearchSpace
@@ -274,6 +274,57 @@ def test_estimate_location_fails_without_detections(harness, small_map) -> None:
     assert h.blackboard(keys.ESTIMATE).reason == "no shared objects"
 
 
+@pytest.mark.parametrize("prune", [True, False])
+def test_most_matches_estimate_from_stored_detections(harness, small_map, prune: bool) -> None:
+    h = harness(tree({"EstimateLocation": {"method": "most-matches", "prune": prune}}),
+                taught=small_map)
+    seen = list(small_map.locations[CENTRE].detections.values())
+    Blackboard.set(keys.DETECTIONS, seen)
+    # the location whose stored objects sum the most of the matches seen now, by hand
+    matches = {d.model: d.matches for d in seen}
+    scores = {loc.index: sum(matches.get(m, 0) for m in loc.detections)
+              for loc in small_map.locations}
+    best = max(scores.values())
+    # tick 1: the full search (19 locations), SUCCESS
+    h.tick()
+    expect(h, 1, EstimateLocation=S)
+    first = h.blackboard(keys.ESTIMATE)
+    assert (first.distance, first.candidates) == (-best, 19)
+    assert scores[first.location] == best
+    # tick 2: pruned around the first estimate (ceil(19 / 4) = 5 locations) or all 19 again
+    h.tick()
+    expect(h, 2, EstimateLocation=S)
+    assert h.blackboard(keys.ESTIMATE).candidates == (5 if prune else 19)
+
+
+def test_bag_of_words_estimate_after_a_look_around(harness, small_map) -> None:
+    # 6 cm and 5 degrees off training location 7 (1.6, 1.5, 0), as the eq. 4.7 test above
+    start = Pose.from_degrees(1.65, 1.53, 5.0)
+    h = harness(tree({"sequence": {"name": "Localise", "memory": True, "children": [
+        {"LookAround": {}}, {"Detect": {}}, {"EstimateLocation": {"method": "bag-of-words"}}]}}),
+        taught=small_map, start=start)
+    # ticks 1-150: LookAround RUNNING; 151-159: Detect RUNNING; tick 160: all SUCCESS
+    for tick in range(1, 161):
+        h.tick()
+        expect(h, tick, Localise=S if tick == 160 else R,
+               Localise_EstimateLocation=S if tick == 160 else INV)
+    assert len(h.blackboard(keys.FEATURES)) == 10  # one per view of the look-around
+    estimate = h.blackboard(keys.ESTIMATE)
+    assert estimate.ok and estimate.candidates == 19
+    assert 0.0 <= estimate.distance < 1.0  # 1 - cosine similarity
+    pose = small_map.locations[estimate.location].pose
+    assert pose.distance_to(h.true_pose) < 0.45, (estimate, h.true_pose)
+
+
+def test_the_peers_need_a_map_with_taught_views(harness, small_map) -> None:
+    bare = replace(small_map, locations=tuple(replace(loc, views=())
+                                              for loc in small_map.locations))
+    with pytest.raises(VtmError, match="'EstimateLocation'.*teach the path again"):
+        harness(tree({"EstimateLocation": {"method": "bag-of-words"}}), taught=bare)
+    with pytest.raises(VtmError, match="'CorrectOrientation'.*teach the path again"):
+        harness(tree({"CorrectOrientation": {"method": "bearnav"}}), taught=bare)
+
+
 def test_pruned_search_reaches_the_location_ahead(small_world) -> None:
     # The small path with a 0.5 m field: 5 stations x 3 rows + 1 target = 16 locations, so
     # ceil(16 / 4) = 4 are searched; a centre location has 4 neighbours at 0.5 m.
@@ -417,6 +468,30 @@ def test_correct_orientation_without_shared_objects_does_not_turn(harness, small
     h.tick()
     expect(h, 1, CorrectOrientation=S)
     assert h.blackboard(keys.CORRECTION) is None and "turn" not in h.driver.calls
+
+
+@pytest.mark.parametrize("turned", [-10.0, 12.0])
+def test_bearnav_corrects_the_heading_from_the_image_shift(harness, small_map,
+                                                          turned: float) -> None:
+    # At training location 7 (taught facing +x), turned by `turned` degrees: Bearnav's mode
+    # shift against the views taught there must turn it back, like eq. 4.9.
+    location = small_map.locations[CENTRE]
+    start = Pose(location.pose.x, location.pose.y, math.radians(turned))
+    h = harness(tree({"sequence": {"name": "Fix", "memory": True, "children": [
+        {"LookAround": {}}, {"Detect": {}}, {"CorrectOrientation": {"method": "bearnav"}}]}}),
+        taught=small_map, start=start)
+    Blackboard.set(keys.ESTIMATE, Estimate(CENTRE, 0.1, False, len(location.detections), 19,
+                                           "ok"))
+    # ticks 1-160: look around and detect; then CorrectOrientation RUNNING while it turns
+    for tick in range(1, 161):
+        h.tick()
+        expect(h, tick, Fix=R, Fix_CorrectOrientation=R if tick == 160 else INV)
+    assert math.degrees(h.blackboard(keys.CORRECTION)) == pytest.approx(-turned, abs=2.0)
+    # the turn of about 10 deg at 30 deg/s takes some 7 ticks, then SUCCESS
+    ticks = h.tick_until(lambda h: h.node("Fix").status != R, max_ticks=20)
+    assert 5 <= ticks <= 10
+    expect(h, 160 + ticks, Fix=S, Fix_CorrectOrientation=S)
+    assert math.degrees(h.true_pose.theta) == pytest.approx(0.0, abs=3.0)
 
 
 # --- StepForward -----------------------------------------------------------------------------

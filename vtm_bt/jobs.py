@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +16,7 @@ import py_trees
 
 from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.sim import SimDriver
-from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
+from vtm_bt.embodiment.profiles import embodiment, with_leaf_options
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
@@ -79,7 +79,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              report_file: str | Path | None = None, plot_file: str | Path | None = None,
              trace_file: str | Path | None = None, display: bool = False,
              driver_options: dict[str, Any] | None = None,
-             on_tick: Callable[[Session], None] | None = None) -> dict[str, Any]:
+             on_tick: Callable[[Session], None] | None = None,
+             leaf_options: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
     """Run a tree file against a simulated world with a taught map; returns the report.
 
     Args:
@@ -90,13 +91,16 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         driver_options: extra SimDriver arguments (``lighting``, ``camera_noise``).
         on_tick: called after every tick with the session (experiments use it to kidnap the
             robot or change the world mid-run).
+        leaf_options: leaf name -> changed defaults (``with_leaf_options``), e.g. a baseline's
+            estimator.
     """
     if world_file is None or isinstance(world_file, WorldSpec):
         world = world_file
     else:
         world = load_world(world_file)
     taught = map_file if isinstance(map_file, TaughtMap) else load_map(map_file)
-    loaded = load_tree(tree_file, REGISTRIES, embodiment_name)
+    registries = lookup(with_leaf_options, leaf_options, "leaf options")
+    loaded = load_tree(tree_file, registries, embodiment_name)
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
     path = lookup(world.path, taught.path, "map path") if world is not None else None
     if driver is None:
@@ -123,6 +127,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
                               map_file=map_file if not isinstance(map_file, TaughtMap) else "-",
                               seed=seed, sim_time=driver.now(),
                               wall_time=time.monotonic() - wall)
+        if leaf_options:
+            report["leaf_options"] = {leaf: dict(v) for leaf, v in leaf_options.items()}
     finally:
         if trace:
             trace.close()

@@ -102,6 +102,29 @@ EMBODIMENTS: dict[str, Embodiment] = {
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}
 
 
+def with_leaf_options(options: Mapping[str, Mapping[str, object]] | None
+                      ) -> dict[str, Registry]:
+    """The registries with some leaves' defaults changed, for every embodiment.
+
+    Args:
+        options: leaf name -> {parameter: value}, e.g. ``{"EstimateLocation": {"method":
+            "most-matches"}}`` (the experiments' baselines). A tree file that sets the
+            parameter itself still wins.
+
+    Raises:
+        KeyError: a leaf name no embodiment binds.
+    """
+    if not options:
+        return dict(REGISTRIES)
+    known = {leaf for registry in REGISTRIES.values() for leaf in registry}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise KeyError(f"unknown leaves {unknown}; expected some of {sorted(known)}")
+    return {name: {leaf: partial(factory, **options[leaf]) if leaf in options else factory
+                   for leaf, factory in registry.items()}
+            for name, registry in REGISTRIES.items()}
+
+
 def embodiment(name: str) -> Embodiment:
     """The embodiment called ``name``.
 

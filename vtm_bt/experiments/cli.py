@@ -36,6 +36,9 @@ def add_experiment_parser(subparsers: Any) -> argparse.ArgumentParser:
     e.add_argument("--values", help="comma-separated study values")
     e.add_argument("--mode", choices=("remove", "move"), default="remove",
                    help="occlusion: remove or move the chosen landmarks")
+    e.add_argument("--baselines", default="all",
+                   help="navigation and studies: comma-separated peers run on the same seeds "
+                   "(most-matches, bag-of-words, bearnav), 'all' or 'none' (default: all)")
     e.add_argument("--max-steps", type=int)
     e.add_argument("--workers", type=int, help="processes (default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
@@ -59,6 +62,22 @@ def _values(text: str | None) -> tuple[float, ...] | None:
     if not values or not all(math.isfinite(v) for v in values):
         raise InputError("--values", None, f"comma-separated numbers, got {text!r}")
     return values
+
+
+def _baselines(text: str) -> tuple[str, ...]:
+    from vtm_bt.errors import InputError
+    from vtm_bt.experiments.navigation import BASELINES
+
+    if text == "all":
+        return tuple(BASELINES)
+    if text == "none":
+        return ()
+    names = tuple(n.strip() for n in text.split(","))
+    unknown = [n for n in names if n not in BASELINES]
+    if unknown or not names:
+        raise InputError("--baselines", None, f"'all', 'none' or some of "
+                         f"{', '.join(BASELINES)}, got {text!r}")
+    return names
 
 
 def run_experiment(args: argparse.Namespace) -> tuple[dict[str, Any], Any, Any]:
@@ -85,7 +104,7 @@ def run_experiment(args: argparse.Namespace) -> tuple[dict[str, Any], Any, Any]:
     steps = args.max_steps or (3 if quick else None)
     runs = args.runs or (2 if quick else 20)
     nav = {"world": world or "lounge", "path": path, "tree": args.tree, "max_steps": steps,
-           "runs": runs, **common}
+           "runs": runs, "baselines": _baselines(args.baselines), **common}
     if args.name == "navigation":
         from vtm_bt.experiments import navigation as m
 

@@ -6,6 +6,10 @@ the cached map. The result holds the per-run table (like Table 5.2), the summary
 5.1) and the convergence rate with its Clopper-Pearson limits (alpha = 0.01, figures 5.7 and
 5.9). The robustness studies (``studies``) reuse ``RunJob`` and ``navigation_run`` with a changed
 world, lighting or a kidnapping.
+
+The baselines (``BASELINES``) run the same starts and seeds with one leaf's method swapped for
+its peer: the estimator (most matches, bag of words, beside eq. 4.7) or the heading correction
+(Bearnav, beside eq. 4.9); everything else in the tree stays.
 """
 
 from __future__ import annotations
@@ -36,6 +40,25 @@ from vtm_bt.world.spec import PathSpec, WorldSpec
 
 ALPHA = 0.01
 
+BASELINES: dict[str, dict[str, dict[str, Any]]] = {
+    "most-matches": {"EstimateLocation": {"method": "most-matches"}},
+    "bag-of-words": {"EstimateLocation": {"method": "bag-of-words"}},
+    "bearnav": {"CorrectOrientation": {"method": "bearnav"}},
+}
+"""Baseline name -> the leaf options (``run_tree(leaf_options=...)``) that make it."""
+
+
+def check_baselines(names: tuple[str, ...]) -> tuple[str, ...]:
+    """The names, checked against ``BASELINES``.
+
+    Raises:
+        ValueError: naming the unknown ones and the known.
+    """
+    unknown = [n for n in names if n not in BASELINES]
+    if unknown:
+        raise ValueError(f"unknown baselines {unknown}; known: {list(BASELINES)}")
+    return tuple(names)
+
 
 @dataclass(frozen=True)
 class RunJob:
@@ -51,6 +74,7 @@ class RunJob:
         driver_options: extra SimDriver arguments (``lighting``).
         kidnap_after: teleport the robot once after this many steps (0: never).
         kidnap_radius: ... to a random free point within this distance of the route, metres.
+        baseline: a name from ``BASELINES`` ("": the thesis' method).
     """
 
     run: int
@@ -64,6 +88,7 @@ class RunJob:
     driver_options: dict[str, Any] = field(default_factory=dict)
     kidnap_after: int = 0
     kidnap_radius: float = 0.5
+    baseline: str = ""
 
 
 def kidnap_pose(world: WorldSpec, path: PathSpec, rng: np.random.Generator, radius: float,
@@ -120,8 +145,10 @@ def navigation_run(job: RunJob) -> dict[str, Any]:
                               embodiment(job.embodiment).robot.radius + 0.05)
     report = run_tree(job.tree, world, taught, embodiment_name=job.embodiment, start=job.start,
                       seed=job.seed, max_steps=job.max_steps,
-                      driver_options=dict(job.driver_options) or None, on_tick=kidnapper)
+                      driver_options=dict(job.driver_options) or None, on_tick=kidnapper,
+                      leaf_options=BASELINES[job.baseline] if job.baseline else None)
     report["run"] = job.run
+    report["baseline"] = job.baseline
     report["map"] = job.map_file
     if kidnapper is not None:
         report["kidnapped_to"] = kidnapper.to.to_file() if kidnapper.to else None
@@ -203,46 +230,65 @@ def run_detail(report: dict[str, Any], spacing: float, threshold: int | None) ->
             **({"kidnapped_to": report["kidnapped_to"]} if "kidnapped_to" in report else {})}
 
 
+def summarise(detail: list[dict[str, Any]]) -> dict[str, Any]:
+    """Convergence, its limits and the means over the successful runs of a set of runs."""
+    good = [d for d in detail if d["success"]]
+
+    def mean(key: str, rows: list[dict[str, Any]]) -> float | None:
+        return round(float(np.mean([d[key] for d in rows])), 2) if rows else None
+
+    return {**rate_with_limits([d["success"] for d in detail], ALPHA),
+            "mean_steps_successful": mean("steps", good),
+            "mean_sim_minutes_successful": mean("sim_minutes", good),
+            "mean_wall_seconds": mean("wall_seconds", detail)}
+
+
 def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 20,
                seed: int = 0, path: str | None = None, features: str = "orb",
                tree: str | None = None, max_steps: int | None = None,
-               cache: str | None = None, workers: int | None = None,
-               quiet: bool = False) -> dict[str, Any]:
+               baselines: tuple[str, ...] = (), cache: str | None = None,
+               workers: int | None = None, quiet: bool = False) -> dict[str, Any]:
     """Experiment 3: ``runs`` runs from random starts (run r has seed ``seed + r``).
+
+    Args:
+        baselines: names from ``BASELINES``, each run on the same starts and seeds.
 
     Returns:
         {"experiment", "world", "path", "embodiment", "tree", "runs", "successes", "rate",
         "ci_low", "ci_high", "alpha", "summary": {...Table 5.1}, "runs_detail": [...Table 5.2],
-        "wall_time_s"}.
+        "baselines": {name: {"leaf_options", "runs", "successes", "rate", "ci_low", "ci_high",
+        "mean_steps_successful", ..., "runs_detail"}}}.
     """
+    check_baselines(baselines)
     setup = prepare(world, path, embodiment_name, features, tree, max_steps, cache, quiet)
     margin = embodiment(embodiment_name).robot.radius + 0.05
     starts = sample_starts(setup.world, setup.path, runs, seed, margin)
+    methods = ("", *baselines)
     jobs = [RunJob(r + 1, setup.tree, setup.world_file, setup.map_file, embodiment_name,
-                   starts[r], seed + r, setup.max_steps) for r in range(runs)]
+                   starts[r], seed + r, setup.max_steps, baseline=b)
+            for b in methods for r in range(runs)]
     reports = run_jobs(navigation_run, jobs, workers, f"navigation {setup.world.name}", quiet)
     spacing = location_spacing(setup.taught, setup.path)
     threshold = min_matches(setup.tree, embodiment_name)
-    detail = [run_detail(r, spacing, threshold) for r in reports]
-    stats = rate_with_limits([d["success"] for d in detail], ALPHA)
-    good = [d for d in detail if d["success"]]
+    details = {b: [run_detail(r, spacing, threshold) for r in reports[k * runs:(k + 1) * runs]]
+               for k, b in enumerate(methods)}
+    detail = details[""]
+    main = summarise(detail)
     summary = {"trained_objects": len(setup.taught.models),
                "vector_field_locations": len(setup.taught.locations),
                "target_locations": len(setup.taught.targets),
                "density_locations_per_m2": round(field_density(setup.taught), 2),
                "path_length_m": round(route_length(setup.path), 3),
-               "convergence": stats["rate"],
-               "mean_steps_successful": round(float(np.mean([d["steps"] for d in good])), 2)
-               if good else None,
-               "mean_sim_minutes_successful": round(float(np.mean([d["sim_minutes"]
-                                                                   for d in good])), 2)
-               if good else None,
-               "mean_wall_seconds": round(float(np.mean([d["wall_seconds"] for d in detail])),
-                                          2) if detail else None}
+               "convergence": main["rate"],
+               **{k: main[k] for k in ("mean_steps_successful", "mean_sim_minutes_successful",
+                                       "mean_wall_seconds")}}
     return {"experiment": "navigation", "world": setup.world_file, "path": setup.path.name,
             "embodiment": embodiment_name, "tree": setup.tree, "seed": seed,
-            "max_steps": setup.max_steps, **stats, "alpha": ALPHA, "summary": summary,
-            "runs_detail": detail}
+            "max_steps": setup.max_steps,
+            **{k: main[k] for k in ("runs", "successes", "rate", "ci_low", "ci_high")},
+            "alpha": ALPHA, "summary": summary, "runs_detail": detail,
+            "baselines": {b: {"leaf_options": BASELINES[b], **summarise(details[b]),
+                              "runs_detail": details[b]} for b in baselines}}
 
 
 def table(result: dict[str, Any]) -> str:
@@ -260,6 +306,9 @@ def table(result: dict[str, Any]) -> str:
               f"convergence to target {result['successes']}/{result['runs']} = "
               f"{result['rate']:.2f}, Clopper-Pearson limits at alpha {result['alpha']}: "
               f"[{result['ci_low']:.3f}, {result['ci_high']:.3f}]"]
+    lines += [f"baseline {name}: {b['successes']}/{b['runs']} = {b['rate']:.2f} "
+              f"[{b['ci_low']:.3f}, {b['ci_high']:.3f}], mean steps {b['mean_steps_successful']}"
+              for name, b in result.get("baselines", {}).items()]
     return "\n".join(lines)
 
 
@@ -282,8 +331,11 @@ def plot(result: dict[str, Any]) -> np.ndarray:
     ns, rates, lows, highs = running_limits([d["success"] for d in result["runs_detail"]],
                                             result["alpha"])
     name = Path(result["world"]).stem
-    return line_plot({"rate": (ns, rates), "lower limit": (ns, lows),
-                      "upper limit": (ns, highs)},
-                     f"{name}, {result['embodiment']}: convergence {result['successes']}/"
-                     f"{result['runs']}, alpha {result['alpha']}", "runs N", "rate",
-                     dashed=["lower limit", "upper limit"])
+    series = {"rate": (ns, rates), "lower limit": (ns, lows), "upper limit": (ns, highs)}
+    for baseline, b in result.get("baselines", {}).items():
+        bn, brates, _, _ = running_limits([d["success"] for d in b["runs_detail"]],
+                                          result["alpha"])
+        series[f"{baseline} {b['successes']}/{b['runs']}"] = (bn, brates)
+    return line_plot(series, f"{name}, {result['embodiment']}: convergence "
+                     f"{result['successes']}/{result['runs']}, alpha {result['alpha']}",
+                     "runs N", "rate", dashed=["lower limit", "upper limit"])

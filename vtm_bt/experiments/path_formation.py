@@ -35,7 +35,7 @@ from vtm_bt.experiments.common import cached_map, resolve_world
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.plots import bar_plot, pose_arrows, side_by_side
 from vtm_bt.geometry import Pose, wrap_angle
-from vtm_bt.localisation.bag_of_words import BowVocabulary
+from vtm_bt.localisation.bag_of_words import BowVocabulary, view_words
 from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import heading_correction
 from vtm_bt.mapping.mapfile import load_map
@@ -124,8 +124,7 @@ def repeat_pass(job: PassJob) -> dict[str, Any]:
             "corrected": turn is not None}
         if vocabulary is not None:
             stop["detections"] = [d.without_keypoints() for d in detections]
-            stop["words"] = vocabulary.counts(np.concatenate([v.descriptors for v in views])
-                                              ).tolist()
+            stop["words"] = view_words(vocabulary, [v.descriptors for v in views]).tolist()
         stops.append(stop)
         if i + 1 < len(locations):
             driver.walk(loc.pose.distance_to(locations[i + 1].pose))

@@ -8,7 +8,7 @@
   within 0.5 m of the route; the run must still arrive.
 
 Every value of a study runs the same starts and seeds (run r: seed ``seed + r``), so the curve
-compares like with like.
+compares like with like; so do the baselines (``navigation.BASELINES``), one curve each.
 """
 
 from __future__ import annotations
@@ -22,7 +22,9 @@ from vtm_bt.embodiment.profiles import embodiment
 from vtm_bt.experiments.common import sample_starts
 from vtm_bt.experiments.navigation import (
     ALPHA,
+    BASELINES,
     RunJob,
+    check_baselines,
     location_spacing,
     min_matches,
     navigation_run,
@@ -121,49 +123,66 @@ def add_people(world: WorldSpec, path: PathSpec, count: int, seed: int,
 def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: int = 20,
           seed: int = 0, values: tuple[float, ...] | None = None, path: str | None = None,
           features: str = "orb", tree: str | None = None, max_steps: int | None = None,
-          mode: str = "remove", cache: str | None = None, workers: int | None = None,
-          quiet: bool = False) -> dict[str, Any]:
+          mode: str = "remove", baselines: tuple[str, ...] = (), cache: str | None = None,
+          workers: int | None = None, quiet: bool = False) -> dict[str, Any]:
     """Run one study: ``runs`` runs per value, the convergence rate per value.
 
     Args:
         name: one of ``STUDIES``.
         values: the x values (default: the study's).
         mode: occlusion only, "remove" or "move".
+        baselines: names from ``navigation.BASELINES``, each run on the same worlds and seeds.
 
     Returns:
         {"experiment", "study", "x", "values", "rates", "ci_low", "ci_high", "successes",
-        "runs", "alpha", "runs_detail": {value: [...]}, ...}.
+        "runs", "alpha", "runs_detail": {value: [...]}, "baselines": {name: {"leaf_options",
+        "rates", "ci_low", "ci_high", "successes", "runs_detail"}}, ...}.
     """
     if name not in STUDIES:
         raise ValueError(f"unknown study {name!r}; known: {list(STUDIES)}")
+    check_baselines(baselines)
     xlabel, defaults = STUDIES[name]
     values = tuple(values) if values is not None else defaults
     setup = prepare(world, path, embodiment_name, features, tree, max_steps, cache, quiet)
     margin = embodiment(embodiment_name).robot.radius + 0.05
     starts = sample_starts(setup.world, setup.path, runs, seed, margin)
+    methods = ("", *baselines)
     jobs = []
-    for value in values:
-        for r in range(runs):
-            job = RunJob(r + 1, setup.tree, setup.world_file, setup.map_file, embodiment_name,
-                         starts[r], seed + r, setup.max_steps)
-            jobs.append(_vary(name, job, setup.world, setup.path, value, mode))
+    for method in methods:
+        for value in values:
+            for r in range(runs):
+                job = RunJob(r + 1, setup.tree, setup.world_file, setup.map_file,
+                             embodiment_name, starts[r], seed + r, setup.max_steps,
+                             baseline=method)
+                jobs.append(_vary(name, job, setup.world, setup.path, value, mode))
     reports = run_jobs(navigation_run, jobs, workers, f"{name} {setup.world.name}", quiet)
     spacing = location_spacing(setup.taught, setup.path)
     threshold = min_matches(setup.tree, embodiment_name)
-    detail: dict[str, list[dict[str, Any]]] = {}
-    curve: dict[str, list[float]] = {"rates": [], "ci_low": [], "ci_high": [], "successes": []}
-    for k, value in enumerate(values):
-        rows = [run_detail(r, spacing, threshold) for r in reports[k * runs:(k + 1) * runs]]
-        detail[f"{value:g}"] = rows
-        stats = rate_with_limits([d["success"] for d in rows], ALPHA)
-        for key, stat in (("rates", "rate"), ("ci_low", "ci_low"), ("ci_high", "ci_high"),
-                          ("successes", "successes")):
-            curve[key].append(stats[stat])
+    per_value = len(values) * runs
+    curves = {m: _curve([run_detail(r, spacing, threshold)
+                         for r in reports[k * per_value:(k + 1) * per_value]], values, runs)
+              for k, m in enumerate(methods)}
+    main = curves.pop("")
     return {"experiment": name, "study": name, "x": xlabel, "world": setup.world_file,
             "path": setup.path.name, "embodiment": embodiment_name, "seed": seed,
             "runs": runs, "alpha": ALPHA, "values": list(values),
-            **({"mode": mode} if name == "occlusion" else {}), **curve,
-            "runs_detail": detail}
+            **({"mode": mode} if name == "occlusion" else {}), **main,
+            "baselines": {m: {"leaf_options": BASELINES[m], **c} for m, c in curves.items()}}
+
+
+def _curve(rows: list[dict[str, Any]], values: tuple[float, ...], runs: int
+           ) -> dict[str, Any]:
+    """Rates, limits and successes per value, and the runs of each value."""
+    curve: dict[str, Any] = {"rates": [], "ci_low": [], "ci_high": [], "successes": [],
+                             "runs_detail": {}}
+    for k, value in enumerate(values):
+        chunk = rows[k * runs:(k + 1) * runs]
+        curve["runs_detail"][f"{value:g}"] = chunk
+        stats = rate_with_limits([d["success"] for d in chunk], ALPHA)
+        for key, stat in (("rates", "rate"), ("ci_low", "ci_low"), ("ci_high", "ci_high"),
+                          ("successes", "successes")):
+            curve[key].append(stats[stat])
+    return curve
 
 
 def _vary(name: str, job: RunJob, world: WorldSpec, path: PathSpec, value: float,
@@ -183,13 +202,21 @@ def table(result: dict[str, Any]) -> str:
     for v, k, r, lo, hi in zip(result["values"], result["successes"], result["rates"],
                                result["ci_low"], result["ci_high"], strict=True):
         lines.append(f"  {v:>6g}: {k:>3}/{result['runs']} = {r:.2f}  [{lo:.3f}, {hi:.3f}]")
+    for baseline, b in result.get("baselines", {}).items():
+        lines.append(f"  baseline {baseline}: " + ", ".join(
+            f"{v:g}: {k}/{result['runs']}" for v, k in zip(result["values"], b["successes"],
+                                                           strict=True)))
     return "\n".join(lines)
 
 
 def plot(result: dict[str, Any]) -> np.ndarray:
     """Convergence rate against the study's value, with Clopper-Pearson limits."""
     xs = result["values"]
-    return line_plot({"convergence": (xs, result["rates"])},
+    series = {"convergence": (xs, result["rates"])}
+    series.update({baseline: (xs, b["rates"]) for baseline, b in
+                   result.get("baselines", {}).items()})
+    return line_plot(series,
                      f"{result['study']}: {result['runs']} runs per value, alpha "
                      f"{result['alpha']}", result["x"], "convergence rate",
-                     bands={"convergence": (result["ci_low"], result["ci_high"])})
+                     bands={"convergence": (result["ci_low"], result["ci_high"])},
+                     dashed=list(result.get("baselines", {})))

@@ -3,7 +3,10 @@
 A k-means vocabulary over the map's object-model descriptors; one tf-idf word histogram per
 stored location, from the keypoints of the images taught there (``Location.views``); the
 estimate is the location whose histogram has the largest cosine similarity with the current
-look-around's. Plain numpy and OpenCV on arrays.
+look-around's. Both sides count the same keypoints: the ``VIEW_KEYPOINTS`` strongest of each
+image (the map keeps no more; counting all of the current ones skewed the word shares toward
+weak keypoints, and the places whose views had fewer keypoints than that won). Plain numpy and
+OpenCV on arrays.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.localisation.estimate import Estimate
-from vtm_bt.mapping.model import Location
+from vtm_bt.mapping.model import VIEW_KEYPOINTS, Location
 from vtm_bt.vision.detection import Detection
 
 WORDS = 200
@@ -114,6 +117,15 @@ class BowIndex:
         return int(np.argmax(s)) if float(np.max(s)) > 0.0 else None
 
 
+def view_words(vocabulary: BowVocabulary, descriptors: Sequence[np.ndarray],
+               keep: int = VIEW_KEYPOINTS) -> np.ndarray:
+    """Word counts, (k,) float, of the ``keep`` first (strongest) descriptors of each image."""
+    rows = [d[:keep] for d in descriptors if len(d)]
+    if not rows:
+        return np.zeros(vocabulary.size)
+    return vocabulary.counts(np.concatenate(rows))
+
+
 class BagOfWords:
     """The vocabulary and the places of a path: everything the bag-of-words estimate needs.
 
@@ -144,18 +156,15 @@ class BagOfWords:
         return cls(BowVocabulary.fit(model_descriptors, words, seed), locations)
 
     def counts(self, descriptors: Sequence[np.ndarray]) -> np.ndarray:
-        """Word counts of the descriptors of several images, (k,) float."""
-        rows = [d for d in descriptors if len(d)]
-        if not rows:
-            return np.zeros(self.vocabulary.size)
-        return self.vocabulary.counts(np.concatenate(rows))
+        """Word counts of several images' descriptors, strongest first (``view_words``)."""
+        return view_words(self.vocabulary, descriptors)
 
     def estimate(self, descriptors: Sequence[np.ndarray],
                  detections: Sequence[Detection] = ()) -> Estimate:
         """The location whose words are most like those of the current images.
 
         Args:
-            descriptors: the descriptors of every current image.
+            descriptors: the descriptors of every current image, strongest first.
             detections: the current detections, only to fill ``Estimate.shared``.
 
         Returns:

@@ -37,6 +37,10 @@ class ObjectModel:
     camera_yaw: float = 0.0
 
 
+VIEW_KEYPOINTS = 200
+"""Keypoints a map keeps per image of a training location (strongest first), for the peers."""
+
+
 @dataclass(frozen=True, eq=False)
 class ViewFeatures:
     """The keypoints of one camera image taken at a training location.

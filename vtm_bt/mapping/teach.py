@@ -20,7 +20,7 @@ import numpy as np
 from vtm_bt.drivers.base import Driver, Frame, GroundTruth, wait_until_idle
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.mapping.field import TrainingLocation
-from vtm_bt.mapping.model import Location, ObjectModel, TaughtMap
+from vtm_bt.mapping.model import VIEW_KEYPOINTS, Location, ObjectModel, TaughtMap
 from vtm_bt.vision.detector import Detector, build_models
 from vtm_bt.vision.features import FeatureBackend
 from vtm_bt.vision.model_bank import ModelBank
@@ -89,10 +89,6 @@ def collect_images(driver: Driver, route: np.ndarray, spacing: float,
         if tick:
             tick()
     return images
-
-
-VIEW_KEYPOINTS = 200
-"""Keypoints kept per image of a training location (strongest first), for the baselines."""
 
 
 def teach_locations(driver: Driver, detector: Detector, locations: Sequence[TrainingLocation],
