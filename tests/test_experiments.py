@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from vtm_bt.experiments.cli import NAMES, add_experiment_parser
+from vtm_bt.experiments.cli import NAMES, add_experiment_parser, parse_baselines
 from vtm_bt.experiments.common import resolve_world, route_heading, sample_starts
-from vtm_bt.experiments.navigation import kidnap_pose, running_limits
+from vtm_bt.experiments.navigation import BASELINES, kidnap_pose, running_limits
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.studies import add_people, occlude
 from vtm_bt.geometry import wrap_angle
@@ -115,14 +115,20 @@ KEYS = {
 }
 
 
+QUICK_BASELINES = {"occlusion": "most-matches", "lighting": "bag-of-words",
+                   "moving-obstacles": "bearnav", "kidnapped": "bag-of-words"}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
     parser = argparse.ArgumentParser()
     add_experiment_parser(parser.add_subparsers(dest="verb"))
+    # navigation runs every baseline; each study one of them (a smoke test, kept short)
+    baselines = "all" if name == "navigation" else QUICK_BASELINES.get(name, "none")
     args = parser.parse_args(["experiment", name, "--quick", "--cache", cache, "--workers", "1",
                               "--quiet", "--json", str(tmp_path / "r.json"),
-                              "--plot", str(tmp_path / "r.png")])
+                              "--plot", str(tmp_path / "r.png"), "--baselines", baselines])
     assert args.func(args) == 0
     result = json.loads((tmp_path / "r.json").read_text())
     assert KEYS[name] <= result.keys()
@@ -136,4 +142,28 @@ def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
     if name == "navigation":
         assert result["runs"] == len(result["runs_detail"]) == 2
         assert result["ci_low"] <= result["rate"] <= result["ci_high"]
+        assert list(result["baselines"]) == list(BASELINES)
+        for baseline in result["baselines"].values():
+            assert baseline["runs"] == len(baseline["runs_detail"]) == 2
+            # same starts and seeds as the thesis' method
+            assert [d["start_pose"] for d in baseline["runs_detail"]] == [
+                d["start_pose"] for d in result["runs_detail"]]
+    if name in QUICK_BASELINES:
+        (baseline,) = result["baselines"].values()
+        assert baseline["leaf_options"] == BASELINES[QUICK_BASELINES[name]]
+        assert len(baseline["rates"]) == len(result["values"]) == 1
     assert name in capsys.readouterr().out
+
+
+def test_baselines_option_names_the_known_peers():
+    parser = argparse.ArgumentParser()
+    add_experiment_parser(parser.add_subparsers(dest="verb"))
+    from vtm_bt.errors import InputError
+
+    for text, wanted in (("all", tuple(BASELINES)), ("none", ()),
+                         ("bearnav,most-matches", ("bearnav", "most-matches"))):
+        args = parser.parse_args(["experiment", "navigation", "--baselines", text])
+        assert parse_baselines(args.baselines) == wanted
+    with pytest.raises(InputError, match="--baselines.*most-matches, bag-of-words, bearnav.*"
+                                         "'sift'"):
+        parse_baselines("sift")

@@ -6,6 +6,7 @@ through ``BehaviourTree.setup(navigation=...)``.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -15,6 +16,20 @@ from vtm_bt.localisation.pruning import SearchSpace
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.vision.features import FeatureBackend, backend_from_config
 from vtm_bt.vision.model_bank import ModelBank
+
+_BAGS: dict[bytes, BagOfWords] = {}
+"""Bags of words already fitted in this process, by map content (k-means takes seconds; an
+experiment's worker runs many runs on one map)."""
+
+
+def _content_key(taught: TaughtMap) -> bytes:
+    digest = hashlib.blake2b(digest_size=16)
+    for model in taught.models:
+        digest.update(np.ascontiguousarray(model.descriptors).data)
+    for loc in taught.locations:
+        for view in loc.views:
+            digest.update(np.ascontiguousarray(view.descriptors).data)
+    return digest.digest()
 
 
 @dataclass
@@ -28,15 +43,21 @@ class Navigation:
     _bag_of_words: BagOfWords | None = field(default=None, repr=False)
 
     def bag_of_words(self) -> BagOfWords:
-        """The bag-of-words baseline over this map (vocabulary fitted on first use).
+        """The bag-of-words baseline over this map (fitted on first use, once per process and
+        map content).
 
         Raises:
             ValueError: the map keeps no taught views (version 2 or older).
         """
         if self._bag_of_words is None:
-            self._bag_of_words = BagOfWords.fit(
-                np.concatenate([m.descriptors for m in self.taught.models]),
-                self.taught.locations)
+            key = _content_key(self.taught)
+            if key not in _BAGS:
+                if len(_BAGS) >= 4:
+                    _BAGS.pop(next(iter(_BAGS)))
+                _BAGS[key] = BagOfWords.fit(
+                    np.concatenate([m.descriptors for m in self.taught.models]),
+                    self.taught.locations)
+            self._bag_of_words = _BAGS[key]
         return self._bag_of_words
 
     @classmethod

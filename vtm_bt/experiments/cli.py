@@ -64,7 +64,7 @@ def _values(text: str | None) -> tuple[float, ...] | None:
     return values
 
 
-def _baselines(text: str) -> tuple[str, ...]:
+def parse_baselines(text: str) -> tuple[str, ...]:
     from vtm_bt.errors import InputError
     from vtm_bt.experiments.navigation import BASELINES
 
@@ -104,7 +104,7 @@ def run_experiment(args: argparse.Namespace) -> tuple[dict[str, Any], Any, Any]:
     steps = args.max_steps or (3 if quick else None)
     runs = args.runs or (2 if quick else 20)
     nav = {"world": world or "lounge", "path": path, "tree": args.tree, "max_steps": steps,
-           "runs": runs, "baselines": _baselines(args.baselines), **common}
+           "runs": runs, "baselines": parse_baselines(args.baselines), **common}
     if args.name == "navigation":
         from vtm_bt.experiments import navigation as m
 

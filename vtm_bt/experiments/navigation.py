@@ -331,7 +331,8 @@ def plot(result: dict[str, Any]) -> np.ndarray:
     ns, rates, lows, highs = running_limits([d["success"] for d in result["runs_detail"]],
                                             result["alpha"])
     name = Path(result["world"]).stem
-    series = {"rate": (ns, rates), "lower limit": (ns, lows), "upper limit": (ns, highs)}
+    series = {f"eq. 4.7 + 4.9 {result['successes']}/{result['runs']}": (ns, rates),
+              "lower limit": (ns, lows), "upper limit": (ns, highs)}
     for baseline, b in result.get("baselines", {}).items():
         bn, brates, _, _ = running_limits([d["success"] for d in b["runs_detail"]],
                                           result["alpha"])
