@@ -79,7 +79,13 @@ class _Axes:
         return int(round(x0 + fx * (x1 - x0))), int(round(y1 - fy * (y1 - y0)))
 
     def legend(self, entries: Sequence[tuple[str, Color]]) -> None:
+        """Names and colours at the top right, on a white panel over the lines."""
         x0, y0, x1, _ = self.box
+        if entries:
+            widest = max(cv2.getTextSize(t, FONT, 0.42, 1)[0][0] for t, _ in entries)
+            top, bottom = (x1 - widest - 46, y0 + 4), (x1 - 2, y0 + 24 + 18 * (len(entries) - 1))
+            panel = self.image[top[1]:bottom[1], top[0]:bottom[0]]
+            panel[:] = (0.15 * panel + 0.85 * 255).astype(np.uint8)
         for i, (text, color) in enumerate(entries):
             y = y0 + 18 + 18 * i
             width = cv2.getTextSize(text, FONT, 0.42, 1)[0][0]
