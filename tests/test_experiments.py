@@ -115,8 +115,10 @@ KEYS = {
 }
 
 
-QUICK_BASELINES = {"occlusion": "most-matches", "lighting": "bag-of-words",
-                   "moving-obstacles": "bearnav", "kidnapped": "bag-of-words"}
+QUICK_BASELINES = {"occlusion": "most-matches", "lighting": "bearnav",
+                   "moving-obstacles": "bearnav", "kidnapped": "most-matches"}
+"""One baseline per study in the smoke test (the bag of words, whose k-means takes seconds per
+process, runs in the navigation smoke test)."""
 
 
 @pytest.mark.slow
