@@ -166,6 +166,8 @@ def test_baselines_option_names_the_known_peers():
                          ("bearnav,most-matches", ("bearnav", "most-matches"))):
         args = parser.parse_args(["experiment", "navigation", "--baselines", text])
         assert parse_baselines(args.baselines) == wanted
+    # the method alone by default: 20 navigation runs stay within minutes
+    assert parse_baselines(parser.parse_args(["experiment", "navigation"]).baselines) == ()
     with pytest.raises(InputError, match="--baselines.*most-matches, bag-of-words, bearnav.*"
                                          "'sift'"):
         parse_baselines("sift")

@@ -36,9 +36,10 @@ def add_experiment_parser(subparsers: Any) -> argparse.ArgumentParser:
     e.add_argument("--values", help="comma-separated study values")
     e.add_argument("--mode", choices=("remove", "move"), default="remove",
                    help="occlusion: remove or move the chosen landmarks")
-    e.add_argument("--baselines", default="all",
+    e.add_argument("--baselines", default="none",
                    help="navigation and studies: comma-separated peers run on the same seeds "
-                   "(most-matches, bag-of-words, bearnav), 'all' or 'none' (default: all)")
+                   "(most-matches, bag-of-words, bearnav), 'all' or 'none' (default: none; "
+                   "'all' takes four times as long or more)")
     e.add_argument("--max-steps", type=int)
     e.add_argument("--workers", type=int, help="processes (default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
