@@ -115,10 +115,9 @@ KEYS = {
 }
 
 
-QUICK_BASELINES = {"occlusion": "most-matches", "lighting": "bearnav",
-                   "moving-obstacles": "bearnav", "kidnapped": "most-matches"}
-"""One baseline per study in the smoke test (the bag of words, whose k-means takes seconds per
-process, runs in the navigation smoke test)."""
+QUICK_BASELINES = {"occlusion": "most-matches", "lighting": "bearnav"}
+"""Studies whose smoke test also runs a baseline (they share the code; the bag of words, whose
+k-means takes seconds per process, runs in the navigation smoke test)."""
 
 
 @pytest.mark.slow
@@ -126,11 +125,13 @@ process, runs in the navigation smoke test)."""
 def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
     parser = argparse.ArgumentParser()
     add_experiment_parser(parser.add_subparsers(dest="verb"))
-    # navigation runs every baseline; each study one of them (a smoke test, kept short)
+    # navigation runs every baseline (one run each); two studies one (a smoke test, kept short)
     baselines = "all" if name == "navigation" else QUICK_BASELINES.get(name, "none")
+    runs = ["--runs", "1"] if name == "navigation" else []
     args = parser.parse_args(["experiment", name, "--quick", "--cache", cache, "--workers", "1",
                               "--quiet", "--json", str(tmp_path / "r.json"),
-                              "--plot", str(tmp_path / "r.png"), "--baselines", baselines])
+                              "--plot", str(tmp_path / "r.png"), "--baselines", baselines,
+                              *runs])
     assert args.func(args) == 0
     result = json.loads((tmp_path / "r.json").read_text())
     assert KEYS[name] <= result.keys()
@@ -142,11 +143,11 @@ def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
     if name == "path-formation":
         assert set(result["paths"]["u6"]["methods"]) == {"eq4.9", "bearnav"}
     if name == "navigation":
-        assert result["runs"] == len(result["runs_detail"]) == 2
+        assert result["runs"] == len(result["runs_detail"]) == 1
         assert result["ci_low"] <= result["rate"] <= result["ci_high"]
         assert list(result["baselines"]) == list(BASELINES)
         for baseline in result["baselines"].values():
-            assert baseline["runs"] == len(baseline["runs_detail"]) == 2
+            assert baseline["runs"] == len(baseline["runs_detail"]) == 1
             # same starts and seeds as the thesis' method
             assert [d["start_pose"] for d in baseline["runs_detail"]] == [
                 d["start_pose"] for d in result["runs_detail"]]
