@@ -13,7 +13,7 @@ from vtm_bt.drivers.base import Driver
 from vtm_bt.errors import VtmError
 from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
-from vtm_bt.mapping.model import Location
+from vtm_bt.mapping.model import Location, require_views
 from vtm_bt.navigation import Navigation
 
 
@@ -52,10 +52,11 @@ class CorrectOrientation(DriverAction):
     def setup(self, **kwargs: object) -> None:
         super().setup(**kwargs)
         self.nav: Navigation = resource(kwargs, "navigation", self)
-        if self.method == "bearnav" and not all(loc.views for loc in self.nav.taught.locations):
-            raise VtmError(f"leaf {self.name!r}: Bearnav needs the views taught at every "
-                           "location; this map keeps none (teach the path again: maps before "
-                           "version 3 do not keep them)")
+        if self.method == "bearnav":
+            try:
+                require_views(self.nav.taught.locations, "Bearnav")
+            except ValueError as error:
+                raise VtmError(f"leaf {self.name!r}: {error}") from None
 
     def start(self) -> bool:
         estimate = self.read(keys.ESTIMATE)

@@ -66,19 +66,19 @@ def _values(text: str | None) -> tuple[float, ...] | None:
 
 
 def parse_baselines(text: str) -> tuple[str, ...]:
+    """The ``--baselines`` names: "all", "none" or a comma-separated list."""
     from vtm_bt.errors import InputError
-    from vtm_bt.experiments.navigation import BASELINES
+    from vtm_bt.experiments.navigation import BASELINES, check_baselines
 
     if text == "all":
         return tuple(BASELINES)
     if text == "none":
         return ()
-    names = tuple(n.strip() for n in text.split(","))
-    unknown = [n for n in names if n not in BASELINES]
-    if unknown or not names:
+    try:
+        return check_baselines(tuple(n.strip() for n in text.split(",")))
+    except ValueError:
         raise InputError("--baselines", None, f"'all', 'none' or some of "
-                         f"{', '.join(BASELINES)}, got {text!r}")
-    return names
+                         f"{', '.join(BASELINES)}, got {text!r}") from None
 
 
 def run_experiment(args: argparse.Namespace) -> tuple[dict[str, Any], Any, Any]:

@@ -17,7 +17,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.localisation.estimate import Estimate
-from vtm_bt.mapping.model import VIEW_KEYPOINTS, Location
+from vtm_bt.mapping.model import VIEW_KEYPOINTS, Location, require_views
 from vtm_bt.vision.detection import Detection
 
 WORDS = 200
@@ -138,12 +138,9 @@ class BagOfWords:
     """
 
     def __init__(self, vocabulary: BowVocabulary, locations: Sequence[Location]) -> None:
-        bare = [loc.index for loc in locations if not loc.views]
-        if bare or not locations:
-            raise ValueError(f"the bag of words needs the taught views of every location; "
-                             f"locations {bare[:5]} have none (teach the path again: maps "
-                             f"before version 3 do not keep them)" if bare else
-                             "the bag of words needs at least one location")
+        if not locations:
+            raise ValueError("the bag of words needs at least one location")
+        require_views(locations, "the bag of words")
         self.vocabulary = vocabulary
         self.locations = tuple(locations)
         self.index = BowIndex(np.stack([self.counts([v.descriptors for v in loc.views])

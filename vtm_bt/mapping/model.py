@@ -8,6 +8,7 @@ the bag of visual words and the Bearnav heading correction - compare against).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,6 +88,19 @@ class Location:
     def steer_offset(self) -> float:
         """Steering heading minus view heading, radians in [-pi, pi)."""
         return wrap_angle(self.pose.theta - self.view_heading)
+
+
+def require_views(locations: Sequence[Location], needed_by: str) -> None:
+    """Check that every location keeps its taught views.
+
+    Raises:
+        ValueError: naming ``needed_by``, the first bare locations and the remedy.
+    """
+    bare = [loc.index for loc in locations if not loc.views]
+    if bare:
+        raise ValueError(f"{needed_by} needs the taught views of every location; locations "
+                         f"{bare[:5]} have none (teach the path again: maps before version 3 "
+                         f"do not keep them)")
 
 
 @dataclass(frozen=True)
