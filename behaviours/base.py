@@ -8,6 +8,7 @@ import py_trees
 from py_trees.common import Access, Status
 
 from vtm_bt.drivers.base import Driver
+from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.errors import VtmError
 
 
@@ -35,20 +36,24 @@ class Leaf(py_trees.behaviour.Behaviour):
 
 
 class DriverAction(Leaf):
-    """Starts one driver motion on its first update and returns RUNNING until it ends.
+    """Starts one motion on its first update and returns RUNNING while that motion runs.
 
-    Subclasses implement ``start()`` (issue the command; return False when there is nothing to
-    do) and may override ``finished()`` (the status once the driver is idle). A preempted action
-    (terminate with INVALID while RUNNING) stops the robot.
+    Subclasses implement ``start()`` (issue the command through ``self.actuators``; return
+    its handle, or None when there is nothing to do) and may override ``finished()`` (the
+    status once the motion ended). A preempted action (terminate with INVALID while RUNNING)
+    stops the robot only if its own motion is still the latest one: a higher-priority leaf
+    that has already taken over the body keeps its motion.
     """
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
+        self.actuators: Actuators = resource(kwargs, "actuators", self)
 
     def initialise(self) -> None:
         self._started = False
+        self._motion: Motion | None = None
 
-    def start(self) -> bool:
+    def start(self) -> Motion | None:
         raise NotImplementedError
 
     def finished(self) -> Status:
@@ -57,14 +62,13 @@ class DriverAction(Leaf):
     def update(self) -> Status:
         if not self._started:
             self._started = True
-            if not self.start():
-                return Status.SUCCESS
-            return Status.RUNNING
-        if self.driver.busy():
+            self._motion = self.start()
+            return Status.SUCCESS if self._motion is None else Status.RUNNING
+        if self.actuators.running(self._motion):
             return Status.RUNNING
         return self.finished()
 
     def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID and self.status == Status.RUNNING:
-            self.driver.stop()
+        if new_status == Status.INVALID and self.status == Status.RUNNING \
+                and self.actuators.release(self._motion):
             self.feedback_message = "preempted: stopped"

@@ -2,24 +2,22 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any, Literal
 
-import numpy as np
 from py_trees.common import Access, Status
 
-from behaviours import keys
 from behaviours.base import Leaf, resource
+from vtm_bt import keys
 from vtm_bt.drivers.base import Driver
 from vtm_bt.errors import VtmError
-from vtm_bt.geometry import Pose
-from vtm_bt.localisation.arrival import distance_to_go, goal_point
+from vtm_bt.localisation.arrival import ArrivalRule
 from vtm_bt.localisation.estimate import (
     DEFAULT_PROPERTIES,
     Estimate,
     estimate_location,
     most_matches,
 )
+from vtm_bt.localisation.pruning import PrunedChain
 from vtm_bt.navigation import Navigation
 
 ESTIMATORS = ("eq4.7", "most-matches", "bag-of-words")
@@ -78,7 +76,7 @@ class EstimateLocation(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.nav: Navigation = resource(kwargs, "navigation", self)
-        self._last: Estimate | None = None
+        self.chain = PrunedChain(self.nav.search, self.min_coverage) if self.prune else None
         if self.method == "bag-of-words":
             try:
                 self.nav.bag_of_words()
@@ -86,21 +84,15 @@ class EstimateLocation(Leaf):
                 raise VtmError(f"leaf {self.name!r}: {error}") from None
 
     def update(self) -> Status:
-        search = self.nav.search
-        if self.read(keys.OBJECTS) is None:
-            self._last = None  # someone asked for a full search (or this is the first)
-        candidates = search.candidates(self._last) if self.prune else None
+        restart = self.read(keys.OBJECTS) is None  # someone asked for a full search
+        candidates = self.chain.candidates(restart) if self.chain else None
         estimate = self._estimate(self.read(keys.DETECTIONS, []), candidates)
         self.bb.set(keys.ESTIMATE, estimate)
+        self.bb.set(keys.OBJECTS, self.chain.follow(estimate) if self.chain else None)
         if estimate.location is None:
-            self._last = None
-            self.bb.set(keys.OBJECTS, None)
             self.feedback_message = estimate.reason
             return Status.FAILURE
-        stored = len(self.nav.taught.locations[estimate.location].detections)
-        chained = self.prune and estimate.shared >= self.min_coverage * stored
-        self._last = estimate if chained else None
-        self.bb.set(keys.OBJECTS, search.objects(search.candidates(estimate)) if chained else None)
+        stored = self.nav.search.stored(estimate.location)
         target = ", target" if estimate.is_target else ""
         self.feedback_message = (f"location {estimate.location} (d={estimate.distance:.3f}, "
                                  f"{estimate.shared}/{stored} shared{target})")
@@ -122,17 +114,11 @@ class EstimateLocation(Leaf):
 class AtTarget(Leaf):
     """Succeeds once consecutive fresh target estimates put the robot at the target's centre.
 
-    One lucky estimate must not stop the robot, and the first target estimate comes as the
-    robot reaches the rim of the target region (estimates err by about the field spacing), so
-    arrival needs ``confirm`` target estimates in a row, each sharing at least ``min_shared``
-    objects with its location, and an odometry path since the first of them at least as long
-    as the median prediction of where the goal (the target locations' centroid) lies: every
-    estimate of the streak predicts it as the path walked so far plus the goal's offset from the
-    estimated location along its heading (``vtm_bt.localisation.arrival``). Up to ``misses``
-    non-target estimates in a row are tolerated inside the streak (a robot that estimates every
-    5 cm sees the odd non-target one); they do not count toward ``confirm`` but their
-    predictions, further ahead, do vote, so that early false target estimates at the rim cannot
-    stop the robot on their own. Fails otherwise (the tree goes on).
+    The rule is ``vtm_bt.localisation.arrival.ArrivalRule``: ``confirm`` target estimates in a
+    row, each sharing at least ``min_shared`` objects, and an odometry path since the first of
+    them as long as the median of their predictions of the goal (the target locations'
+    centroid); up to ``misses`` non-target estimates in a row are tolerated inside the streak
+    and their predictions vote. Fails otherwise (the tree goes on).
 
     Args:
         confirm: target estimates needed in the streak.
@@ -152,45 +138,10 @@ class AtTarget(Leaf):
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
         nav: Navigation = resource(kwargs, "navigation", self)
-        self.locations = nav.taught.locations
-        self.goal = goal_point(nav.taught.targets)
-        self._seen: Estimate | None = None
-        self._reset()
-
-    def _reset(self) -> None:
-        self._targets = 0  # target estimates in the streak
-        self._missed = 0
-        self._last_pose: Pose | None = None  # odometry at the previous update in a streak
-        self._walked = 0.0  # odometry path length (m) since the streak's first target estimate
-        self._goal_at: list[float] = []  # predicted path lengths (m) at the goal, one per estimate
+        self.rule = ArrivalRule(nav.taught.locations, self.confirm, self.min_shared, self.misses)
 
     def update(self) -> Status:
-        estimate = self.read(keys.ESTIMATE)
-        if self._last_pose is not None:
-            here = self.driver.odometry()
-            self._walked += self._last_pose.distance_to(here)
-            self._last_pose = here
-        if estimate is not None and estimate is not self._seen:
-            self._seen = estimate
-            if estimate.is_target and estimate.shared >= self.min_shared:
-                self._targets += 1
-                self._missed = 0
-                if self._last_pose is None:
-                    self._last_pose = self.driver.odometry()
-                self._predict(estimate)
-            elif self._targets and self._missed < self.misses:
-                self._missed += 1
-                self._predict(estimate)
-            else:
-                self._reset()
-        to_go = float(np.median(self._goal_at)) - self._walked if self._goal_at else math.inf
-        self.feedback_message = (f"{self._targets}/{self.confirm} target estimates, "
-                                 f"{to_go:.2f} m to go")
-        arrived = self._targets >= self.confirm and to_go <= 0.0
-        return Status.SUCCESS if arrived else Status.FAILURE
-
-    def _predict(self, estimate: Estimate) -> None:
-        """Add the path length (m) at which ``estimate`` puts the goal, when it has a location."""
-        if estimate.location is not None:
-            pose = self.locations[estimate.location].pose
-            self._goal_at.append(self._walked + distance_to_go(pose, self.goal))
+        state = self.rule.observe(self.driver.odometry(), self.read(keys.ESTIMATE))
+        self.feedback_message = (f"{state.targets}/{self.confirm} target estimates, "
+                                 f"{state.to_go:.2f} m to go")
+        return Status.SUCCESS if state.arrived else Status.FAILURE

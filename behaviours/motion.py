@@ -7,12 +7,12 @@ from typing import Literal
 
 from py_trees.common import Access, Status
 
-from behaviours import keys
 from behaviours.base import DriverAction, Leaf, resource
-from vtm_bt.drivers.base import Driver
+from vtm_bt import keys
+from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.errors import VtmError
 from vtm_bt.localisation.bearnav import bearnav_correction
-from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
+from vtm_bt.localisation.heading import heading_correction, turn_for
 from vtm_bt.mapping.model import Location, require_views
 from vtm_bt.navigation import Navigation
 
@@ -58,26 +58,19 @@ class CorrectOrientation(DriverAction):
             except ValueError as error:
                 raise VtmError(f"leaf {self.name!r}: {error}") from None
 
-    def start(self) -> bool:
+    def start(self) -> Motion | None:
         estimate = self.read(keys.ESTIMATE)
         correction = None
         if estimate is not None and estimate.location is not None:
-            location = self.nav.taught.locations[estimate.location]
-            correction = self._correction(location)
+            correction = self._correction(self.nav.taught.locations[estimate.location])
         self.bb.set(keys.CORRECTION, correction)
         if correction is None:
             self.feedback_message = "nothing shared: no correction"
-            return False
-        if self.step > 0:
-            turn = fixed_step_turn(correction, self.step, self.dead_band)
-        else:
-            turn = max(-self.max_turn, min(self.max_turn, correction))
-        self.feedback_message = f"correction {math.degrees(correction):+.1f} deg, turn " \
-                                f"{math.degrees(turn):+.1f} deg"
-        if turn == 0.0:
-            return False
-        self.driver.turn(turn)
-        return True
+            return None
+        turn = turn_for(correction, self.step, self.dead_band, self.max_turn)
+        self.feedback_message = (f"correction {math.degrees(correction):+.1f} deg, turn "
+                                 f"{math.degrees(turn):+.1f} deg")
+        return self.actuators.turn(self.name, turn) if turn != 0.0 else None
 
     def _correction(self, location: Location) -> float | None:
         if self.method == "bearnav":
@@ -101,9 +94,8 @@ class StepForward(DriverAction):
         self.steps = 0
         self.bb.set(keys.STEPS, 0)
 
-    def start(self) -> bool:
-        self.driver.walk(self.step)
-        return True
+    def start(self) -> Motion:
+        return self.actuators.walk(self.name, self.step)
 
     def finished(self) -> Status:
         self.steps += 1
@@ -123,10 +115,9 @@ class Explore(DriverAction):
         super().__init__(name)
         self.turn = math.radians(turn)
 
-    def start(self) -> bool:
+    def start(self) -> Motion:
         self.bb.set(keys.OBJECTS, None)
-        self.driver.turn(self.turn)
-        return True
+        return self.actuators.turn(self.name, self.turn)
 
 
 class Stop(Leaf):
@@ -138,9 +129,9 @@ class Stop(Leaf):
         super().__init__(name)
 
     def setup(self, **kwargs: object) -> None:
-        self.driver: Driver = resource(dict(kwargs), "driver", self)
+        self.actuators: Actuators = resource(dict(kwargs), "actuators", self)
 
     def update(self) -> Status:
-        self.driver.stop()
+        self.actuators.stop()
         self.bb.set(keys.ARRIVED, True)
         return Status.SUCCESS

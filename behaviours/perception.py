@@ -8,9 +8,10 @@ from typing import Any
 
 from py_trees.common import Access, Status
 
-from behaviours import keys
 from behaviours.base import Leaf, resource
+from vtm_bt import keys
 from vtm_bt.drivers.base import Driver, Frame
+from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.localisation.memory import DetectionMemory
 from vtm_bt.mapping.model import ViewFeatures
 from vtm_bt.navigation import Navigation
@@ -52,7 +53,9 @@ class LookAround(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
+        self.actuators: Actuators = resource(kwargs, "actuators", self)
         self._order = list(reversed(self.views))  # reversed again by the first initialise()
+        self._motion: Motion | None = None
 
     def initialise(self) -> None:
         self._order.reverse()
@@ -61,12 +64,12 @@ class LookAround(Leaf):
         self._frames: list[Frame] = []
 
     def update(self) -> Status:
-        if self.driver.busy():
+        if self.driver.busy():  # no image while anything moves
             return Status.RUNNING
         while self._next < len(self._order):
             yaw, pitch = self._order[self._next]
             if self._requested != self._next and self._head_differs(yaw, pitch):
-                self.driver.set_head(yaw, pitch)  # clamped by the driver to its limits
+                self._motion = self.actuators.set_head(self.name, yaw, pitch)  # clamped
                 self._requested = self._next
                 return Status.RUNNING
             self._frames.extend(self.driver.capture())
@@ -81,7 +84,7 @@ class LookAround(Leaf):
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self.status == Status.RUNNING:
-            self.driver.stop()
+            self.actuators.release(self._motion)
 
 
 class Detect(Leaf):

@@ -7,26 +7,27 @@ from typing import Any
 
 from py_trees.common import Access, Status
 
-from behaviours import keys
 from behaviours.base import Leaf, resource
+from vtm_bt import keys
+from vtm_bt.control.avoidance import Avoidance, AvoidParams, Command, Senses
 from vtm_bt.drivers.base import Driver
+from vtm_bt.drivers.ownership import Actuators, Motion
+
+STATUS = {"clear": Status.FAILURE, "evading": Status.RUNNING, "evaded": Status.SUCCESS,
+          "boxed_in": Status.FAILURE}
 
 
 class ObstacleAvoid(Leaf):
     """Evade when the robot walks toward something closer than ``range`` metres, or bumped.
 
-    Fails at once when the way is clear, so a selector moves on to the visual step. Something
-    near a robot that stands still (looking around, turning in place) is no danger and does not
-    interrupt it: a person passing by would otherwise restart the look-around again and again.
-    When the robot moves toward something near it first stops and waits up to ``wait``
-    seconds (driver clock) for it to go away - a person crossing the path usually does (after
-    a bump it backs off instead). If
-    it stays, the robot turns in ``turn``-degree steps away from the side that was nearer
-    (sensors with a positive mount yaw are on the left), always the same way, until every
-    sensor reads at least ``range`` (at most a full circle), then walks ``clearance`` metres.
-    RUNNING throughout, SUCCESS when done. An evasion moves the robot off its visual chain, so
-    it also asks the next localisation to search every location (/localisation/objects =
-    None). A preempted evasion stops the robot.
+    The rule is ``vtm_bt.control.avoidance``: stop; wait up to ``wait`` seconds for the
+    obstacle to leave (after a bump: back off ``back_off`` metres instead); turn in ``turn``-
+    degree steps away from the nearer side until clear (at least once after a bump); walk
+    ``clearance`` metres. FAILURE when the way is clear (a selector moves on to the visual
+    step) and when boxed in (the reason is the feedback message), RUNNING while evading,
+    SUCCESS when done. An evasion moves the robot off its visual chain, so it also asks the
+    next localisation to search every location (/localisation/objects = None). Taking over,
+    it stops whatever motion was under way; a preempted evasion stops only its own motion.
     """
 
     KEYS = {keys.NEAREST: Access.WRITE, keys.AVOIDING: Access.WRITE, keys.OBJECTS: Access.WRITE}
@@ -34,85 +35,46 @@ class ObstacleAvoid(Leaf):
     def __init__(self, name: str = "ObstacleAvoid", range: float = 0.4, turn: float = 45.0,
                  clearance: float = 0.15, back_off: float = 0.1, wait: float = 4.0) -> None:
         super().__init__(name)
-        self.range = range
-        self.turn = math.radians(turn)
-        self.clearance = clearance
-        self.back_off = back_off
-        self.wait = wait
+        self.params = AvoidParams(range=range, turn=math.radians(turn), clearance=clearance,
+                                  back_off=back_off, wait=wait)
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
-        self._left = {s.name for s in self.driver.robot.ranges if s.yaw > 0}
-        self._was_at = self.driver.odometry()
+        self.actuators: Actuators = resource(kwargs, "actuators", self)
+        here = self.driver.odometry()
+        self.machine = Avoidance(self.params, {s.name for s in self.driver.robot.ranges
+                                               if s.yaw > 0}, position=(here.x, here.y))
+        self._motion: Motion | None = None
         self.bb.set(keys.AVOIDING, False)
 
-    def _moving(self) -> bool:
-        """Whether the odometry position changed since the previous tick (more than 1 mm)."""
-        here = self.driver.odometry()
-        moved = here.distance_to(self._was_at) > 1e-3
-        self._was_at = here
-        return moved
-
     def initialise(self) -> None:
-        self._phase = "clear"  # wait -> back -> turn (repeated) -> walk -> done
-        self._waiting_since = 0.0
-        self._direction = 1.0
-        self._turns = 0
+        self.machine.reset()
 
     def update(self) -> Status:
         readings = self.driver.ranges()
-        nearest = min(readings.values(), default=math.inf)
-        self.bb.set(keys.NEAREST, nearest)
-        blocked = nearest < self.range
-        moving = self._moving()
-        if self._phase == "clear":  # a fresh look
-            bumped = self.driver.bumped()
-            if not bumped and not (blocked and moving):
-                self.bb.set(keys.AVOIDING, False)
-                return Status.FAILURE
-            self.driver.stop()
-            self.bb.set(keys.AVOIDING, True)
+        here = self.driver.odometry()
+        step = self.machine.step(Senses(
+            readings=readings, bumped=self.driver.bumped(), position=(here.x, here.y),
+            idle=not self.actuators.running(self._motion), now=self.driver.now()))
+        for command in step.commands:
+            self._send(command)
+        self.bb.set(keys.NEAREST, min(readings.values(), default=math.inf))
+        self.bb.set(keys.AVOIDING, step.state == "evading")
+        if step.state != "clear":
             self.bb.set(keys.OBJECTS, None)
-            self._direction = self._away(readings)
-            self._phase = "back" if bumped else "wait"
-            self._waiting_since = self.driver.now()
-            self.feedback_message = f"obstacle at {nearest:.2f} m{' (bumped)' if bumped else ''}"
-        if self.driver.busy():
-            return Status.RUNNING
-        if self._phase == "wait":
-            if not blocked:
-                return self._done("the way cleared")
-            if self.driver.now() - self._waiting_since < self.wait:
-                return Status.RUNNING
-            self._phase = "turn"
-        if self._phase == "back":
-            self.driver.walk(-self.back_off)
-            self._phase = "turn"
-            return Status.RUNNING
-        if self._phase == "turn":
-            if blocked and self._turns < round(2 * math.pi / self.turn):
-                self.driver.turn(self._direction * self.turn)  # keep one direction: no dithering
-                self._turns += 1
-                return Status.RUNNING
-            self._phase = "walk"
-            if not blocked:
-                self.driver.walk(self.clearance)
-                return Status.RUNNING
-        return self._done("evaded" if not blocked else "boxed in: tried every direction")
+        self.feedback_message = step.message
+        return STATUS[step.state]
 
-    def _away(self, readings: dict[str, float]) -> float:
-        """+1 (turn left, CCW) when the nearer reading is on the right, else -1."""
-        left = min((v for k, v in readings.items() if k in self._left), default=math.inf)
-        right = min((v for k, v in readings.items() if k not in self._left), default=math.inf)
-        return -1.0 if left < right else 1.0
-
-    def _done(self, why: str) -> Status:
-        self.bb.set(keys.AVOIDING, False)
-        self.feedback_message = why
-        self._phase = "clear"
-        return Status.SUCCESS
+    def _send(self, command: Command) -> None:
+        if command.kind == "stop":
+            self.actuators.stop()
+            self._motion = None
+        elif command.kind == "walk":
+            self._motion = self.actuators.walk(self.name, command.amount)
+        else:
+            self._motion = self.actuators.turn(self.name, command.amount)
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self.status == Status.RUNNING:
-            self.driver.stop()
+            self.actuators.release(self._motion)
             self.bb.set(keys.AVOIDING, False)

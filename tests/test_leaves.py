@@ -18,7 +18,7 @@ import pytest
 from py_trees.blackboard import Blackboard
 from py_trees.common import Status
 
-from behaviours import keys
+from vtm_bt import keys
 from vtm_bt.drivers.base import Frame
 from vtm_bt.embodiment.profiles import embodiment
 from vtm_bt.embodiment.robots import NAO
@@ -627,6 +627,98 @@ def test_obstacle_avoid_preempts_the_visual_step(harness, small_map) -> None:
         h.tick()
         expect(h, tick, Navigate_ObstacleAvoid=R, **{"Navigate_Visual step": INV})
     assert h.true_pose == stopped
+
+
+CLEAR = {"sonar_left": 2.0, "sonar_right": 2.0}
+"""Sonar readings that see nothing: the body hits what the sonars miss."""
+FACING_THE_WALL = Pose(3.6, 1.5, 0.0)
+"""0.4 m from the small room's east wall, facing it."""
+
+
+def motion_calls(h, since: int) -> list[str]:
+    return [c for c in h.driver.calls[since:] if c in ("walk", "turn", "stop", "set_head")]
+
+
+def test_a_bump_during_step_forward_keeps_the_back_off(harness) -> None:
+    h = harness(tree(reactive({"ObstacleAvoid": {"turn": 90}}, {"StepForward": {"step": 1.0}})),
+                start=FACING_THE_WALL)
+    h.driver.ranges_override = CLEAR
+    # until the body hits the wall: Root RUNNING, ObstacleAvoid FAILURE, StepForward RUNNING
+    h.tick_until(lambda h: h.status("Root/StepForward") == R)
+    h.tick_until(lambda h: h.status("Root/ObstacleAvoid") != F, max_ticks=100)
+    # the bump tick: ObstacleAvoid RUNNING stops and backs off; the preempted StepForward is
+    # INVALID and does not stop the back-off (it no longer owns the body)
+    expect(h, 0, Root=R, Root_ObstacleAvoid=R, Root_StepForward=INV)
+    calls = len(h.driver.calls)
+    assert h.session.actuators.latest("body").command == "walk -0.100"
+    hit = h.true_pose
+    # ticks 1-19: backing off 0.1 m at 0.1 m/s (1 s from the bump tick) -> RUNNING,
+    # StepForward INVALID
+    for tick in range(1, 20):
+        h.tick()
+        expect(h, tick, Root=R, Root_ObstacleAvoid=R, Root_StepForward=INV)
+    assert motion_calls(h, calls) == []
+    assert hit.x - h.true_pose.x == pytest.approx(0.1, rel=0.35)
+    # tick 20: the sonars read clear, yet it turns once: 90 deg CCW (no side nearer)
+    h.tick()
+    expect(h, 20, Root_ObstacleAvoid=R)
+    assert motion_calls(h, calls) == ["turn"]
+    assert h.session.actuators.latest("body").command == f"turn {math.radians(90):+.4f}"
+    # ticks 21-79: turning (3 s); tick 80: walk 0.15 m clear, along the wall; ticks 81-109
+    # walking; tick 110: SUCCESS "evaded"
+    for tick in range(21, 111):
+        h.tick()
+        expect(h, tick, Root_ObstacleAvoid=S if tick == 110 else R)
+    assert motion_calls(h, calls) == ["turn", "walk"]
+    assert h.node("ObstacleAvoid").feedback_message == "evaded"
+    assert heading_change_deg(h, hit) == pytest.approx(90.0, rel=0.25)
+
+
+def test_a_bump_the_sonars_miss_does_not_loop(harness) -> None:
+    """The old fault: back-off cancelled, no turn, 0.15 m straight back into the wall."""
+    h = harness(tree(reactive({"ObstacleAvoid": {}}, {"StepForward": {"step": 0.25}})),
+                start=FACING_THE_WALL)
+    h.driver.ranges_override = CLEAR
+    body = h.session.actuators
+    evasions: list[tuple[Pose, float]] = []  # (pose at the bump, heading when walking clear)
+    for _ in range(600):  # 30 s
+        before = body.latest("body")
+        h.tick()
+        after = body.latest("body")
+        if after is not before and after is not None and after.owner == "ObstacleAvoid":
+            if after.command == "walk -0.100":
+                evasions.append((h.true_pose, math.nan))
+            elif after.command == "walk +0.150":
+                evasions[-1] = (evasions[-1][0], h.true_pose.theta)
+    assert len(evasions) >= 2
+    for bumped_at, walked_clear in evasions:
+        if not math.isnan(walked_clear):  # every clearance walk after a turn of >= 45 deg
+            assert abs(math.degrees(wrap_angle(walked_clear - bumped_at.theta))) > 35.0
+    headings = {round(math.degrees(p.theta) / 45.0) for p, _ in evasions}
+    assert len(headings) == len(evasions), "two bumps facing the same way: a loop"
+
+
+def test_boxed_in_is_failure_with_a_reason(harness) -> None:
+    h = harness(tree({"ObstacleAvoid": {"wait": 0.5}}))
+    walking_into_it(h)
+    start = h.true_pose
+    h.driver.ranges_override = {"sonar_left": 0.2, "sonar_right": 0.3}  # near on every side
+    # tick 1: walking, blocked: stop, wait -> RUNNING; ticks 2-10: waiting (0.5 s)
+    for tick in range(1, 11):
+        h.tick()
+        expect(h, tick, ObstacleAvoid=R)
+    # ticks 11 .. 11 + 8 * 30 - 1: eight 45-degree turns CW (the left side is nearer), RUNNING
+    for tick in range(11, 11 + 8 * 30):
+        h.tick()
+        expect(h, tick, ObstacleAvoid=R)
+    assert h.driver.calls.count("turn") == 8 and h.driver.calls.count("walk") == 0
+    # the tick after the last turn: still blocked all round -> FAILURE, with the reason
+    h.tick()
+    expect(h, 251, ObstacleAvoid=F)
+    assert h.node("ObstacleAvoid").feedback_message == "boxed in: blocked after 8 turns of 45 deg"
+    assert h.blackboard(keys.AVOIDING) is False
+    assert h.driver.calls.count("walk") == 0 and h.true_pose.distance_to(start) < 0.02
+    assert abs(heading_change_deg(h, start)) < 0.25 * 360  # a whole circle, within turn noise
 
 
 # --- Explore, Stop ---------------------------------------------------------------------------

@@ -8,7 +8,7 @@ import pytest
 
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import Estimate
-from vtm_bt.localisation.pruning import SearchSpace
+from vtm_bt.localisation.pruning import PrunedChain, SearchSpace
 from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 
@@ -65,3 +65,21 @@ def test_fractions_and_bad_input() -> None:
         SearchSpace(line(set()), fraction=0.0)
     with pytest.raises(ValueError, match="unique"):
         SearchSpace(line(set()) + line(set())[:1])
+
+
+def test_pruned_chain_follows_and_breaks() -> None:
+    # every location stores 2 objects; min_coverage 0.3 needs 0.6 of them: 1 shared chains
+    chain = PrunedChain(SearchSpace(line({18, 19})), min_coverage=0.3)
+    assert chain.candidates() == list(range(20))  # nothing to chain from yet
+    assert chain.follow(Estimate(5, 0.1, False, 1, 20, "ok")) == {
+        i for i in (3, 4, 5, 6, 7) for i in (i, i + 100)}
+    assert chain.candidates() == [3, 4, 5, 6, 7]
+    # a restart (an evasion cleared /localisation/objects) searches everything once
+    assert chain.candidates(restart=True) == list(range(20))
+    chain.follow(Estimate(5, 0.1, False, 2, 20, "ok"))
+    # an estimate without a location breaks the chain
+    assert chain.follow(at(None)) is None and chain.candidates() == list(range(20))
+    # so does a winner that shares too few of its stored objects (0 of 2 < 0.3 * 2)
+    chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"))
+    assert chain.follow(Estimate(9, 0.1, False, 0, 20, "ok")) is None
+    assert chain.candidates() == list(range(20))

@@ -179,7 +179,10 @@ def test_walking_into_a_wall_bumps_and_stops_there() -> None:
     assert driver.true_pose().x < 10.0 - 0.01 - PIONEER.radius + 0.005
     assert driver.odometry().x == pytest.approx(11.0)  # dead reckoning does not know
     assert driver.bumped()
-    assert driver.bumped()  # still touching the wall
+    assert not driver.bumped()  # resting against the wall, not pushing: read once
+    driver.walk(0.5)  # driven into the wall again: a stall
+    driver.advance(0.1)
+    assert driver.bumped() and driver.true_pose().x < 10.0 - 0.01 - PIONEER.radius + 0.005
     driver.walk(-1.0)
     wait_until_idle(driver)
     assert not driver.bumped()  # free again

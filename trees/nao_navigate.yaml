@@ -13,14 +13,14 @@ root:
           children:
             - AtTarget: {}
             - Stop: {}
-      - ObstacleAvoid: {range: 0.4}
+      - ObstacleAvoid: {}
       - sequence:
           name: Visual step
           memory: true
           children:
             - LookAround: {}
-            - Detect: {min_matches: 7}
+            - Detect: {}
             - EstimateLocation: {}
             - CorrectOrientation: {}
             - StepForward: {}
-      - Explore: {turn: 45}
+      - Explore: {}

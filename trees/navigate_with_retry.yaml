@@ -31,4 +31,4 @@ root:
                             Explore: {name: Nudge, turn: 20}
             - CorrectOrientation: {}
             - StepForward: {}
-      - Explore: {turn: 45}
+      - Explore: {}

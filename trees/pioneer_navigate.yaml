@@ -14,14 +14,14 @@ root:
           children:
             - AtTarget: {}
             - Stop: {}
-      - ObstacleAvoid: {range: 0.5}
+      - ObstacleAvoid: {}
       - sequence:
           name: Visual step
           memory: true
           children:
             - LookAround: {}
-            - Detect: {min_matches: 7}
+            - Detect: {}
             - EstimateLocation: {}
             - CorrectOrientation: {}
             - StepForward: {}
-      - Explore: {turn: 30}
+      - Explore: {}

@@ -64,3 +64,19 @@ def box_distance(point: np.ndarray, center: np.ndarray, size: np.ndarray, angle:
     local = np.abs([c * dx + s * dy, -s * dx + c * dy]) - np.asarray(size, dtype=float) / 2.0
     outside = float(np.linalg.norm(np.maximum(local, 0.0)))
     return outside if outside > 0.0 else float(np.max(local))
+
+
+def focal_length_px(width: int, height: int, diag_fov: float) -> float:
+    """Focal distance in pixels from the image size and the diagonal field of view (eq. 4.3):
+    sqrt(W^2 + H^2) / 2 / tan(diag_fov / 2).
+
+    Args:
+        width, height: image size, pixels.
+        diag_fov: diagonal field of view, radians.
+
+    Raises:
+        ValueError: a field of view outside (0, pi).
+    """
+    if not 0.0 < diag_fov < math.pi:
+        raise ValueError(f"diagonal field of view must be in (0, pi) radians, got {diag_fov}")
+    return math.hypot(width, height) / 2.0 / math.tan(diag_fov / 2.0)

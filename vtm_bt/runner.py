@@ -1,10 +1,12 @@
 """Ticking a loaded tree against a driver: the core of ``run``, ``debug`` and the test harness.
 
-A ``Session`` owns one py_trees BehaviourTree, its initial blackboard and the trace observer.
-Each ``tick()`` ticks the tree once and then lets time pass: a Clocked driver (the simulator)
-is advanced by ``tick_period`` simulated seconds, a real robot is given the rest of the period
-in wall time. ``run()`` ticks until the tree believes it arrived (Stop wrote /nav/arrived), the
-step, tick or time budget is spent, or something fails; the robot is stopped in every case.
+A ``Session`` owns one py_trees BehaviourTree, its initial blackboard, the robot's
+``Actuators`` (one owner per motion) and the trace observer. Each ``tick()`` ticks the tree
+once and then lets time pass: a Clocked driver (the simulator) is advanced by ``tick_period``
+simulated seconds, a real robot is given the rest of the period in wall time. ``run()`` ticks
+until the tree believes it arrived (Stop wrote /nav/arrived), the step, tick or time budget is
+spent, or something fails; the robot is stopped in every case and the session closed
+(``BehaviourTree.shutdown()``, every blackboard client of the tree released).
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ from typing import IO, Any
 
 import py_trees
 from py_trees.blackboard import Blackboard
+from py_trees.common import Access
 
-from behaviours import keys
+from vtm_bt import keys
 from vtm_bt.drivers.base import Clocked, Driver
+from vtm_bt.drivers.ownership import Actuators
 from vtm_bt.navigation import Navigation
 from vtm_bt.trace import TraceRecorder
 from vtm_bt.trees.loader import LoadedTree
@@ -47,16 +51,22 @@ class Session:
 
     def __init__(self, loaded: LoadedTree, driver: Driver, navigation: Navigation | None,
                  tick_period: float = 0.1, trace: IO[str] | None = None) -> None:
-        for key in list(Blackboard.storage):  # values of an earlier run; keep the clients
+        for key in list(Blackboard.storage):  # values an earlier run left behind
             Blackboard.unset(key)
+        self.bb = py_trees.blackboard.Client(name="runner")
+        for key in (keys.ARRIVED, keys.STEPS):
+            self.bb.register_key(key, Access.READ)
         for key, value in loaded.blackboard.items():
-            Blackboard.set(key, value)
+            self.bb.register_key(key, Access.WRITE)
+            self.bb.set(key, value)
         self.loaded = loaded
         self.driver = driver
+        self.actuators = Actuators(driver)
         self.tick_period = tick_period
         self.tree = py_trees.trees.BehaviourTree(loaded.root)
         self.recorder = TraceRecorder(self.tree, driver, trace)
-        self.tree.setup(driver=driver, navigation=navigation)
+        self.tree.setup(driver=driver, actuators=self.actuators, navigation=navigation)
+        self.closed = False
 
     @property
     def root(self) -> py_trees.behaviour.Behaviour:
@@ -74,14 +84,17 @@ class Session:
 
     @property
     def arrived(self) -> bool:
-        return bool(Blackboard.get(keys.ARRIVED)) if Blackboard.exists(keys.ARRIVED) else False
+        """Whether the tree wrote /nav/arrived (Stop)."""
+        return bool(self.bb.get(keys.ARRIVED)) if self.bb.exists(keys.ARRIVED) else False
 
     @property
     def steps(self) -> int:
-        return int(Blackboard.get(keys.STEPS)) if Blackboard.exists(keys.STEPS) else 0
+        """The visual steps the tree counted (/nav/steps)."""
+        return int(self.bb.get(keys.STEPS)) if self.bb.exists(keys.STEPS) else 0
 
     def blackboard(self, key: str, default: Any = None) -> Any:
-        """A blackboard value by absolute key, or ``default``."""
+        """A blackboard value by absolute key, or ``default`` (debugging and tests read any
+        key; the run itself reads only /nav/arrived and /nav/steps)."""
         return Blackboard.get(key) if Blackboard.exists(key) else default
 
     def run(self, max_steps: int = 200, max_ticks: int = 200_000,
@@ -112,12 +125,26 @@ class Session:
             failure = f"{type(exc).__name__}: {exc}"
         finally:
             self.halt()
-        return Outcome(stopped=self.arrived and failure is None, failure=failure,
-                       ticks=self.tree.count, steps=self.steps)
+        outcome = Outcome(stopped=self.arrived and failure is None, failure=failure,
+                          ticks=self.tree.count, steps=self.steps)
+        self.close()
+        return outcome
 
     def halt(self) -> None:
         """Interrupt the tree (running leaves stop their motion) and stop the robot."""
         try:
             self.tree.root.stop(py_trees.common.Status.INVALID)
         finally:
-            self.driver.stop()
+            self.actuators.stop()
+
+    def close(self) -> None:
+        """Shut the tree down and release every blackboard client it and the runner hold, with
+        their values (the driver stays open: its owner closes it). Idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        self.tree.shutdown()
+        for node in self.tree.root.iterate():
+            for client in node.blackboards:
+                client.unregister(clear=True)
+        self.bb.unregister(clear=True)

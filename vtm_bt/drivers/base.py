@@ -85,7 +85,9 @@ class Driver(Protocol):
         ...
 
     def bumped(self) -> bool:
-        """True when the body touched something since the last call (bumpers, stall flags)."""
+        """True when, since the last call, the body hit something or was driven into it: a
+        bumper or a new contact, or a stall (the wheels pushing against an obstacle). A body
+        that rests against something without pushing has not bumped. Reading clears it."""
         ...
 
     def odometry(self) -> Pose:

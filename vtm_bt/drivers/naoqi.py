@@ -227,7 +227,8 @@ class NaoqiDriver:
                 for r, v in zip(self.robot.ranges, values, strict=True)}
 
     def bumped(self) -> bool:
-        """True when a foot bumper is pressed (ALMemory)."""
+        """True when a foot bumper is pressed now (ALMemory keeps the current state only, so a
+        press that ended between two calls is missed)."""
         return any(float(v) > 0.5 for v in self._call("ALMemory", "getListData", BUMPER_KEYS))
 
     def odometry(self) -> Pose:

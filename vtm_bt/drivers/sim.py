@@ -105,8 +105,11 @@ class SimDriver:
         return read_ranges(self.physics, self.true_pose(), self.robot.ranges)
 
     def bumped(self) -> bool:
-        """True when the body started touching something since the last call, or still does."""
-        return self.physics.contacts_since_last() > 0 or self.physics.touching()
+        """True when, since the last call, the body started touching something (a bumper) or
+        was driven into a contact (a stall); resting against something is not a bump."""
+        started = self.physics.contacts_since_last()
+        pushed = self.physics.pushes_since_last()
+        return started > 0 or pushed > 0
 
     def odometry(self) -> Pose:
         """Dead reckoning of the commanded motion from the start pose."""

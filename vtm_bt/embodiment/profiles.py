@@ -4,9 +4,13 @@ A tree file names leaves (``LookAround``, ``StepForward``...); the embodiment bi
 ``--embodiment`` runs one tree on either robot (DESIGN.md "Embodiments", thesis 3.3.2):
 
 - Nao: a 10-view head scan (yaw -60..60 in 30-degree steps x pitch +-10), the full heading
-  correction, 25 cm steps, front sonars, a noisy walk.
+  correction, 25 cm steps, front sonars (evade within 0.4 m), 45-degree exploring turns.
 - Pioneer: two fixed cameras (no look-around), fixed 5-degree turns with a +-5-degree dead band,
-  5 cm steps in a continuous loop, a range finder.
+  5 cm steps in a continuous loop, a range finder (evade within 0.5 m), 30-degree exploring
+  turns.
+
+The shipped trees set none of these, so that ``--embodiment`` changes them all; a parameter
+written in a tree file wins over the embodiment's.
 """
 
 from __future__ import annotations
@@ -59,8 +63,8 @@ class Embodiment:
 
 def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
               turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
-              confirm: int, misses: int, properties: tuple[str, ...], prune: bool
-              ) -> dict[str, LeafFactory]:
+              confirm: int, misses: int, properties: tuple[str, ...], prune: bool,
+              explore_turn: float) -> dict[str, LeafFactory]:
     return {
         "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
         "Detect": partial(Detect, forget_after=forget_after),
@@ -69,7 +73,7 @@ def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
         "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band),
         "StepForward": partial(StepForward, step=step),
         "ObstacleAvoid": partial(ObstacleAvoid, range=avoid_range),
-        "Explore": Explore,
+        "Explore": partial(Explore, turn=explore_turn),
         "Stop": Stop,
     }
 
@@ -92,11 +96,12 @@ Nao, estimating once per 25 cm step after a full look-around, keeps the thesis' 
 EMBODIMENTS: dict[str, Embodiment] = {
     "nao": Embodiment("nao", NAO, NAO_YAWS, NAO_PITCHES, 0.25, _bindings(
         NAO_YAWS, NAO_PITCHES, step=0.25, turn_step=0.0, dead_band=0.0, forget_after=0.0,
-        avoid_range=0.4, confirm=2, misses=0, properties=NAO_PROPERTIES, prune=True)),
+        avoid_range=0.4, confirm=2, misses=0, properties=NAO_PROPERTIES, prune=True,
+        explore_turn=45.0)),
     "pioneer": Embodiment("pioneer", PIONEER, (0.0,), (0.0,), 0.05, _bindings(
         (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
         avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES,
-        prune=PIONEER_PRUNE)),
+        prune=PIONEER_PRUNE, explore_turn=30.0)),
 }
 
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}

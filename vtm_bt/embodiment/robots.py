@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from vtm_bt.geometry import focal_length_px
+
 
 @dataclass(frozen=True)
 class CameraMount:
@@ -28,8 +30,8 @@ class CameraMount:
 
     @property
     def focal_px(self) -> float:
-        """Focal distance in pixels: sqrt(W^2 + H^2) / 2 / tan(diag_fov / 2) (eq. 4.1-4.3)."""
-        return math.hypot(self.width, self.height) / 2.0 / math.tan(self.diag_fov / 2.0)
+        """Focal distance in pixels (eq. 4.3, ``vtm_bt.geometry.focal_length_px``)."""
+        return focal_length_px(self.width, self.height, self.diag_fov)
 
 
 @dataclass(frozen=True)

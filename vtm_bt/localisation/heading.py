@@ -58,3 +58,15 @@ def fixed_step_turn(correction: float, step: float, dead_band: float) -> float:
     if abs(wanted) <= dead_band:
         return 0.0
     return math.copysign(step, wanted)
+
+
+def turn_for(correction: float, step: float = 0.0, dead_band: float = 0.0,
+             max_turn: float = math.pi / 2) -> float:
+    """The turn an embodiment makes for a correction, radians counter-clockwise.
+
+    ``step`` = 0 turns the full correction clipped to +-``max_turn`` (the Nao); ``step`` > 0
+    is ``fixed_step_turn`` (the Pioneer). All radians.
+    """
+    if step > 0.0:
+        return fixed_step_turn(correction, step, dead_band)
+    return max(-max_turn, min(max_turn, correction))

@@ -74,3 +74,41 @@ class SearchSpace:
     def objects(self, candidates: Collection[int]) -> set[int]:
         """Model ids stored at the given locations: the only models worth searching for."""
         return {m for i in candidates for m in self._locations[i].detections}
+
+    def stored(self, index: int) -> int:
+        """How many objects location ``index`` stores."""
+        return len(self._locations[index].detections)
+
+
+class PrunedChain:
+    """The chain of pruned searches while repeating a path, and the rule that breaks it.
+
+    Each estimate's candidates follow from the last chained estimate (``SearchSpace``). The
+    chain is broken - the next search covers every location and every model - when the caller
+    asks for a restart (an evasion or an exploring turn moved the robot off its chain), after
+    an estimate without a location, and when the winner shares fewer than ``min_coverage`` of
+    the objects stored at it (the robot is not where the pruned candidates are: kidnapped, or
+    facing elsewhere).
+
+    Args:
+        space: the search space of the path.
+        min_coverage: fraction of the winner's stored objects that must be seen to chain.
+    """
+
+    def __init__(self, space: SearchSpace, min_coverage: float = 0.3) -> None:
+        self.space = space
+        self.min_coverage = min_coverage
+        self._last: Estimate | None = None
+
+    def candidates(self, restart: bool = False) -> list[int]:
+        """Location indices to compare next; every location after a restart or a break."""
+        if restart:
+            self._last = None
+        return self.space.candidates(self._last)
+
+    def follow(self, estimate: Estimate) -> set[int] | None:
+        """Record ``estimate``; the model ids to match next, or None for all (chain broken)."""
+        chained = (estimate.location is not None and estimate.shared
+                   >= self.min_coverage * self.space.stored(estimate.location))
+        self._last = estimate if chained else None
+        return self.space.objects(self.space.candidates(estimate)) if chained else None

@@ -25,18 +25,6 @@ from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.model_bank import ModelMatch
 
 
-def focal_length_px(width: int, height: int, diag_fov: float) -> float:
-    """Focal distance in pixels from the image size and the diagonal field of view (eq. 4.3).
-
-    Args:
-        width, height: image size, pixels.
-        diag_fov: diagonal field of view, radians.
-    """
-    if not 0.0 < diag_fov < math.pi:
-        raise ValueError(f"diagonal field of view must be in (0, pi) radians, got {diag_fov}")
-    return math.hypot(width, height) / 2.0 / math.tan(diag_fov / 2.0)
-
-
 def body_angles(cx: float, cy: float, width: int, height: int, focal_px: float, yaw: float,
                 pitch: float) -> tuple[float, float]:
     """Angles of an image point relative to the robot body (eq. 4.4-4.5 plus head angles).
@@ -71,11 +59,8 @@ def keypoint_statistics(points: np.ndarray) -> tuple[tuple[float, float], float,
     if points.ndim != 2 or points.shape[1] != 2 or len(points) < 2:
         raise ValueError(f"expected (N, 2) points with N >= 2, got shape {points.shape}")
     centroid = points.mean(axis=0)
-    d = points - centroid
-    n1 = len(points) - 1
-    cov_x = float((d[:, 0] ** 2).sum() / n1)
-    cov_y = float((d[:, 1] ** 2).sum() / n1)
-    cov_xy = float((d[:, 0] * d[:, 1]).sum() / n1)
+    cov = np.cov(points, rowvar=False)  # unbiased: divided by N - 1
+    cov_x, cov_y, cov_xy = float(cov[0, 0]), float(cov[1, 1]), float(cov[0, 1])
     low, high = points.min(axis=0), points.max(axis=0)
     box = (float(low[0]), float(low[1]), float(high[0]), float(high[1]))
     return (float(centroid[0]), float(centroid[1])), cov_x, cov_y, cov_xy, box

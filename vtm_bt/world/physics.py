@@ -22,6 +22,7 @@ from vtm_bt.world.spec import Obstacle, WorldSpec
 WALL_RADIUS = 0.01  # metres: half the thickness of a wall segment
 SUBSTEP = 0.01  # seconds: the longest physics step
 COLLISION_SLOP = 0.001  # metres of overlap the solver tolerates (pymunk default: 0.1)
+PUSH_M_S = 1e-3  # m/s: velocity taken away by a contact that counts as pushing into it
 ROBOT_MASS = 10.0  # kg; only its ratio to the obstacles' mass matters
 OBSTACLE_MASS = 1000.0  # kg: a walking person shoves the robot, not the other way round
 
@@ -93,6 +94,7 @@ class PhysicsWorld:
         self._command = (0.0, 0.0, 0.0)  # forward, lateral (m/s), angular (rad/s); body frame
         self._contacts = 0
         self._touching = 0
+        self._pushes = 0
         self.space.on_collision(ROBOT_COLLISION_TYPE, None, begin=self._begin,
                                 separate=self._separate)
         self.set_robot_pose(world.start)
@@ -127,6 +129,12 @@ class PhysicsWorld:
         """True while the robot is in contact with anything."""
         return self._touching > 0
 
+    def pushes_since_last(self) -> int:
+        """Substeps since the last call in which the robot was driven into a contact (the
+        solver took part of its velocity away): a wheeled robot's stall."""
+        count, self._pushes = self._pushes, 0
+        return count
+
     # --- obstacles -----------------------------------------------------------------------
 
     def obstacle_states(self) -> list[Obstacle]:
@@ -159,8 +167,11 @@ class PhysicsWorld:
             velocity = np.array([c * forward - s * lateral, s * forward + c * lateral])
             # pymunk moves bodies before it solves contacts, so a velocity into a surface the
             # robot already touches would sink it in (about 5 cm at 0.3 m/s): slide instead.
+            wanted = velocity.copy()
             for _ in range(3):
                 self.robot_body.each_arbiter(_slide, self.robot_body, velocity)
+            if float(np.abs(wanted - velocity).max()) > PUSH_M_S:
+                self._pushes += 1
             self.robot_body.velocity = (float(velocity[0]), float(velocity[1]))
             self.robot_body.angular_velocity = angular
             for body, velocity in self._moving:

@@ -1,5 +1,9 @@
-"""Blackboard keys shared by the leaves (DESIGN.md: /perception, /localisation, /motion, /safety,
-/nav). One place so that a typo is an import error, not a silent new key."""
+"""Blackboard keys: the contract between the runner and the leaves.
+
+The leaves (behaviours/) write and read these; the runner reads /nav/arrived and /nav/steps to
+end a run. One place so that a typo is an import error, not a silent new key. Namespaces:
+/perception, /localisation, /motion, /safety, /nav.
+"""
 
 FRAMES = "/perception/frames"  # list[Frame] of the last look-around
 FEATURES = "/perception/features"  # list[ViewFeatures] of the last look-around's frames
