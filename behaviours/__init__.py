@@ -5,7 +5,10 @@ vtm_bt.localisation) or the driver, writes the blackboard and returns a status. 
 arrive through ``setup(**kwargs)`` as py_trees passes them from ``BehaviourTree.setup``:
 
 - ``driver``: a vtm_bt.drivers.base.Driver
-- ``navigation``: a vtm_bt.navigation.Navigation (the taught map, its detector and search space)
+- ``actuators``: a vtm_bt.drivers.ownership.Actuators over that driver: every motion command
+  goes through it and returns a handle, so that a leaf stops only its own motion
+- ``indexed_map``: a vtm_bt.localisation.indexed_map.IndexedMap (the taught map, its matcher
+  index and search space)
 
 Embodiments differ only in the parameters they bind (vtm_bt.embodiment.profiles).
 """

@@ -17,8 +17,8 @@ from vtm_bt.localisation.estimate import (
     estimate_location,
     most_matches,
 )
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.pruning import PrunedChain
-from vtm_bt.navigation import Navigation
 
 ESTIMATORS = ("eq4.7", "most-matches", "bag-of-words")
 """The thesis' nearest neighbour, and its two peers (``vtm_bt.localisation``)."""
@@ -75,11 +75,11 @@ class EstimateLocation(Leaf):
         self.min_coverage = min_coverage
 
     def setup(self, **kwargs: Any) -> None:
-        self.nav: Navigation = resource(kwargs, "navigation", self)
-        self.chain = PrunedChain(self.nav.search, self.min_coverage) if self.prune else None
+        self.map: IndexedMap = resource(kwargs, "indexed_map", self)
+        self.chain = PrunedChain(self.map.search, self.min_coverage) if self.prune else None
         if self.method == "bag-of-words":
             try:
-                self.nav.bag_of_words()
+                self.map.bag_of_words()
             except ValueError as error:
                 raise VtmError(f"leaf {self.name!r}: {error}") from None
 
@@ -92,18 +92,18 @@ class EstimateLocation(Leaf):
         if estimate.location is None:
             self.feedback_message = estimate.reason
             return Status.FAILURE
-        stored = self.nav.search.stored(estimate.location)
+        stored = self.map.search.stored(estimate.location)
         target = ", target" if estimate.is_target else ""
         self.feedback_message = (f"location {estimate.location} (d={estimate.distance:.3f}, "
                                  f"{estimate.shared}/{stored} shared{target})")
         return Status.SUCCESS
 
     def _estimate(self, detections: list, candidates: set[int] | None) -> Estimate:
-        locations = self.nav.taught.locations
+        locations = self.map.taught.locations
         if self.method == "most-matches":
             return most_matches(detections, locations, candidates)
         if self.method == "bag-of-words":
-            return self.nav.bag_of_words().estimate(
+            return self.map.bag_of_words().estimate(
                 [v.descriptors for v in self.read(keys.FEATURES, [])], detections)
         return estimate_location(detections, locations, candidates,
                                  properties=self.properties, scale=self.scale,
@@ -137,8 +137,9 @@ class AtTarget(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
-        nav: Navigation = resource(kwargs, "navigation", self)
-        self.rule = ArrivalRule(nav.taught.locations, self.confirm, self.min_shared, self.misses)
+        indexed: IndexedMap = resource(kwargs, "indexed_map", self)
+        self.rule = ArrivalRule(indexed.taught.locations, self.confirm, self.min_shared,
+                                self.misses)
 
     def update(self) -> Status:
         state = self.rule.observe(self.driver.odometry(), self.read(keys.ESTIMATE))

@@ -13,8 +13,8 @@ from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.errors import VtmError
 from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import heading_correction, turn_for
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.model import Location, require_views
-from vtm_bt.navigation import Navigation
 
 
 class CorrectOrientation(DriverAction):
@@ -51,10 +51,10 @@ class CorrectOrientation(DriverAction):
 
     def setup(self, **kwargs: object) -> None:
         super().setup(**kwargs)
-        self.nav: Navigation = resource(kwargs, "navigation", self)
+        self.map: IndexedMap = resource(kwargs, "indexed_map", self)
         if self.method == "bearnav":
             try:
-                require_views(self.nav.taught.locations, "Bearnav")
+                require_views(self.map.taught.locations, "Bearnav")
             except ValueError as error:
                 raise VtmError(f"leaf {self.name!r}: {error}") from None
 
@@ -62,7 +62,7 @@ class CorrectOrientation(DriverAction):
         estimate = self.read(keys.ESTIMATE)
         correction = None
         if estimate is not None and estimate.location is not None:
-            correction = self._correction(self.nav.taught.locations[estimate.location])
+            correction = self._correction(self.map.taught.locations[estimate.location])
         self.bb.set(keys.CORRECTION, correction)
         if correction is None:
             self.feedback_message = "nothing shared: no correction"

@@ -10,13 +10,13 @@ from py_trees.common import Access, Status
 
 from behaviours.base import Leaf, resource
 from vtm_bt import keys
-from vtm_bt.drivers.base import Driver, Frame
+from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.ownership import Actuators, Motion
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.memory import DetectionMemory
-from vtm_bt.mapping.model import ViewFeatures
-from vtm_bt.navigation import Navigation
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.detector import Detector
+from vtm_bt.vision.model import Frame, ViewFeatures
 from vtm_bt.vision.properties import best_views
 
 
@@ -114,8 +114,8 @@ class Detect(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
-        nav: Navigation = resource(kwargs, "navigation", self)
-        self.detector = Detector(nav.backend, nav.bank, min_matches=self.min_matches,
+        indexed: IndexedMap = resource(kwargs, "indexed_map", self)
+        self.detector = Detector(indexed.backend, indexed.bank, min_matches=self.min_matches,
                                  verify=self.verify)
         self.memory.clear()
 

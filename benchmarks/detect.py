@@ -31,14 +31,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from vtm_bt.drivers.base import Frame  # noqa: E402
 from vtm_bt.geometry import (
     Pose,  # noqa: E402
     focal_length_px,  # noqa: E402
 )
-from vtm_bt.mapping.model import ObjectModel  # noqa: E402
 from vtm_bt.vision.detector import Detector, build_models  # noqa: E402
 from vtm_bt.vision.features import FeatureBackend, make_backend  # noqa: E402
+from vtm_bt.vision.model import Frame, ObjectModel
 from vtm_bt.vision.model_bank import ModelBank, ModelMatch  # noqa: E402
 from vtm_bt.vision.synthetic import poster, random_quad, view  # noqa: E402
 

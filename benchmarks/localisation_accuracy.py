@@ -21,9 +21,9 @@ from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import embodiment
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import estimate_location
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
-from vtm_bt.mapping.teach import look_around, route_poses
-from vtm_bt.navigation import Navigation
+from vtm_bt.teaching import look_around, route_poses
 from vtm_bt.vision.detector import Detector
 from vtm_bt.world.loader import load_world
 
@@ -48,8 +48,8 @@ def main() -> None:
     args = ap.parse_args()
     world, taught = load_world(args.world), load_map(args.map)
     emb = embodiment(taught.embodiment)
-    nav = Navigation.from_map(taught)
-    detector = Detector(nav.backend, nav.bank, min_matches=taught.min_matches)
+    indexed = IndexedMap.from_map(taught)
+    detector = Detector(indexed.backend, indexed.bank, min_matches=taught.min_matches)
     driver = SimDriver(world, emb.robot, seed=args.seed)
     stations = route_poses(world.path(taught.path).route, 0.1)
     rng = np.random.default_rng(args.seed)

@@ -23,8 +23,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vtm_bt.embodiment.robots import NAO, RobotSpec  # noqa: E402
 from vtm_bt.geometry import Pose  # noqa: E402
+from vtm_bt.robots import NAO, RobotSpec  # noqa: E402
 from vtm_bt.world.camera import Renderer, camera_view  # noqa: E402
 from vtm_bt.world.spec import Landmark, Obstacle, Texture, Wall, WorldSpec  # noqa: E402
 

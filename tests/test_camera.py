@@ -9,8 +9,8 @@ import cv2
 import numpy as np
 import pytest
 
-from vtm_bt.embodiment.robots import NAO, PIONEER
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import NAO, PIONEER
 from vtm_bt.world.camera import (
     CEILING_SHADE,
     FLOOR_SHADE,

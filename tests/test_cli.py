@@ -9,7 +9,7 @@ import cv2
 import pytest
 
 from vtm_bt.cli import main
-from vtm_bt.world.topview import MARGIN_PX
+from vtm_bt.drawing.topview import MARGIN_PX
 
 DATA = Path(__file__).parent / "data"
 TREES = DATA / "trees"

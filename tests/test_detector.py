@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from vtm_bt.drivers.base import Frame
 from vtm_bt.geometry import Pose, focal_length_px
-from vtm_bt.mapping.model import ObjectModel
 from vtm_bt.vision.detector import Detector, build_models
 from vtm_bt.vision.features import make_backend
+from vtm_bt.vision.model import Frame, ObjectModel
 from vtm_bt.vision.model_bank import ModelBank
 from vtm_bt.vision.synthetic import poster, random_quad, view
 

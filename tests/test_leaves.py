@@ -3,7 +3,7 @@
 Each test builds a small tree, ticks it and asserts the status of every relevant node after
 every tick; the expected statuses per tick are written as a comment above the asserts, and a
 failing assert prints the tree with its statuses. Tick counts follow from the robot specs
-(embodiment/robots.py) and the harness' 0.05 s tick: a motion of T seconds that starts in tick
+(vtm_bt/robots.py) and the harness' 0.05 s tick: a motion of T seconds that starts in tick
 1 keeps the leaf RUNNING for ceil(T / 0.05) ticks and ends it in the tick after.
 """
 
@@ -19,16 +19,16 @@ from py_trees.blackboard import Blackboard
 from py_trees.common import Status
 
 from vtm_bt import keys
-from vtm_bt.drivers.base import Frame
 from vtm_bt.embodiment.profiles import embodiment
-from vtm_bt.embodiment.robots import NAO
 from vtm_bt.errors import DriverError, VtmError
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.localisation.pruning import SearchSpace
 from vtm_bt.mapping.field import training_locations
 from vtm_bt.mapping.model import Location
-from vtm_bt.mapping.teach import look_around
+from vtm_bt.robots import NAO
+from vtm_bt.teaching import look_around
+from vtm_bt.vision.model import Frame
 from vtm_bt.world.spec import Circle, FieldSpec
 
 NAO_NAVIGATE = Path(__file__).resolve().parents[1] / "trees" / "nao_navigate.yaml"

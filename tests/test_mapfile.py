@@ -18,8 +18,9 @@ from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
 from vtm_bt.mapping import mapfile
 from vtm_bt.mapping.mapfile import MAP_FORMAT, MAP_VERSION, load_map, map_summary, save_map
-from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap, ViewFeatures
+from vtm_bt.mapping.model import Location, TaughtMap
 from vtm_bt.vision.detection import Detection
+from vtm_bt.vision.model import FeatureConfig, ObjectModel, ViewFeatures
 
 
 def make_map(models: int = 4, keypoints: int = 30, width: int = 128, dtype: type = np.float32,

@@ -7,9 +7,9 @@ import pytest
 
 from vtm_bt.errors import VtmError
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import ObjectModel
 from vtm_bt.vision.detector import build_models
 from vtm_bt.vision.features import make_backend
+from vtm_bt.vision.model import ObjectModel
 from vtm_bt.vision.model_bank import ModelBank
 from vtm_bt.vision.synthetic import poster, random_quad, view
 

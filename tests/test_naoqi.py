@@ -22,10 +22,10 @@ qi = pytest.importorskip("qi")
 from vtm_bt.drivers.base import wait_until_idle  # noqa: E402
 from vtm_bt.drivers.naoqi import NaoqiDriver, parse_naoqi_url  # noqa: E402
 from vtm_bt.drivers.sim import SimDriver  # noqa: E402
-from vtm_bt.embodiment.robots import NAO  # noqa: E402
 from vtm_bt.errors import DriverError, InputError  # noqa: E402
 from vtm_bt.jobs import run_tree, teach_map  # noqa: E402
 from vtm_bt.mapping.model import TaughtMap  # noqa: E402
+from vtm_bt.robots import NAO  # noqa: E402
 from vtm_bt.serve.naoqi_server import NaoqiServer  # noqa: E402
 from vtm_bt.world.spec import WorldSpec  # noqa: E402
 

@@ -18,9 +18,10 @@ from vtm_bt.localisation.bearnav import (
     taught_view,
 )
 from vtm_bt.localisation.estimate import most_matches
-from vtm_bt.mapping.model import Location, ViewFeatures
+from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.features import make_backend
+from vtm_bt.vision.model import ViewFeatures
 from vtm_bt.vision.synthetic import poster
 
 

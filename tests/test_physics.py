@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from vtm_bt.embodiment.robots import NAO, PIONEER, RangeSensor
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import NAO, PIONEER, RangeSensor
 from vtm_bt.world.loader import parse_world
 from vtm_bt.world.physics import WALL_RADIUS, PhysicsWorld
 from vtm_bt.world.ranges import read_ranges

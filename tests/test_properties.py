@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from vtm_bt.drivers.base import Frame
 from vtm_bt.geometry import focal_length_px
 from vtm_bt.vision.detection import Detection
+from vtm_bt.vision.model import Frame
 from vtm_bt.vision.model_bank import ModelMatch
 from vtm_bt.vision.properties import (
     best_views,

@@ -9,8 +9,8 @@ import pytest
 
 from vtm_bt.drivers.base import Clocked, Driver, GroundTruth, wait_until_idle
 from vtm_bt.drivers.sim import SimDriver
-from vtm_bt.embodiment.robots import NAO, PIONEER
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import NAO, PIONEER
 from vtm_bt.world.loader import parse_world
 
 ROOM = parse_world("""world: {name: room, size: [10, 8], wall_height: 2.5, seed: 3}

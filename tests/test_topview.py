@@ -5,6 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vtm_bt.drawing.topview import (
+    MARGIN_PX,
+    MOVING,
+    TARGET_LOCATION,
+    TopViewCanvas,
+    draw_poses,
+    draw_top_view,
+    draw_trajectory,
+    landmark_color,
+    world_to_px,
+)
 from vtm_bt.geometry import Pose
 from vtm_bt.world.spec import (
     Circle,
@@ -15,17 +26,6 @@ from vtm_bt.world.spec import (
     Texture,
     Wall,
     WorldSpec,
-)
-from vtm_bt.world.topview import (
-    MARGIN_PX,
-    MOVING,
-    TARGET_LOCATION,
-    TopViewCanvas,
-    draw_poses,
-    draw_top_view,
-    draw_trajectory,
-    landmark_color,
-    world_to_px,
 )
 
 PX = 50.0

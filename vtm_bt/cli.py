@@ -43,8 +43,8 @@ def parse_pose(text: str, option: str) -> Pose:
 # -- world ------------------------------------------------------------------------------------
 
 def cmd_world_show(args: argparse.Namespace) -> int:
+    from vtm_bt.drawing.topview import draw_top_view
     from vtm_bt.world.loader import load_world
-    from vtm_bt.world.topview import draw_top_view
 
     world = load_world(args.world)
     image = draw_top_view(world, args.path)
@@ -54,7 +54,7 @@ def cmd_world_show(args: argparse.Namespace) -> int:
 
 
 def cmd_world_view(args: argparse.Namespace) -> int:
-    from vtm_bt.embodiment.robots import robot_spec
+    from vtm_bt.robots import robot_spec
     from vtm_bt.world.camera import Renderer, camera_view
     from vtm_bt.world.loader import load_world
 

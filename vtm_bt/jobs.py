@@ -14,21 +14,21 @@ from typing import Any
 
 import py_trees
 
+from vtm_bt.drawing.run_plot import plot_run
 from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import embodiment, with_leaf_options
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.field import training_locations
 from vtm_bt.mapping.mapfile import load_map, save_map
 from vtm_bt.mapping.model import TaughtMap
-from vtm_bt.mapping.teach import route_poses, teach
-from vtm_bt.navigation import Navigation
-from vtm_bt.plot import plot_run
 from vtm_bt.progress import Progress
 from vtm_bt.report import build_report, route_length
 from vtm_bt.runner import Session
+from vtm_bt.teaching import route_poses, teach
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.vision.features import parse_backend
 from vtm_bt.world.free_space import free_space
@@ -73,7 +73,7 @@ def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
 
 
 def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
-             map_file: str | Path | TaughtMap, *, driver: Driver | None = None,
+             map_file: str | Path | TaughtMap | IndexedMap, *, driver: Driver | None = None,
              embodiment_name: str | None = None,
              start: Pose | None = None, seed: int = 0, max_steps: int | None = None,
              report_file: str | Path | None = None, plot_file: str | Path | None = None,
@@ -86,6 +86,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     Args:
         world_file: the world (needed for the simulator; for a robot driver it only gives the
             target circle of the report, and may be None).
+        map_file: a map file, a loaded map, or one already indexed (experiments reuse it
+            run after run).
         driver: a robot driver (NAOqi, ARCOS); None runs the simulator on ``world_file``.
         max_steps: visual steps before giving up; None: three times the steps of the route.
         driver_options: extra SimDriver arguments (``lighting``, ``camera_noise``).
@@ -98,7 +100,11 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         world = world_file
     else:
         world = load_world(world_file)
-    taught = map_file if isinstance(map_file, TaughtMap) else load_map(map_file)
+    indexed_map = map_file if isinstance(map_file, IndexedMap) else None
+    if indexed_map is not None:
+        taught = indexed_map.taught
+    else:
+        taught = map_file if isinstance(map_file, TaughtMap) else load_map(map_file)
     registries = lookup(with_leaf_options, leaf_options, "leaf options")
     loaded = load_tree(tree_file, registries, embodiment_name)
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
@@ -111,11 +117,11 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
                            **(driver_options or {}))
     else:
         start = driver.odometry()
-    navigation = Navigation.from_map(taught)
+    indexed_map = indexed_map or IndexedMap.from_map(taught)
     trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
     wall = time.monotonic()
     try:
-        session = Session(loaded, driver, navigation, trace=trace)
+        session = Session(loaded, driver, indexed_map, trace=trace)
         if display:
             session.tree.add_post_tick_handler(_display_tick)
         if on_tick:
@@ -124,7 +130,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         report = build_report(outcome, driver, path, taught, start, embodiment=emb.name,
                               tree=tree_file,
                               world=(world.source or world.name) if world else "-",
-                              map_file=map_file if not isinstance(map_file, TaughtMap) else "-",
+                              map_file=map_file if isinstance(map_file, str | Path) else "-",
                               seed=seed, sim_time=driver.now(),
                               wall_time=time.monotonic() - wall)
         if leaf_options:

@@ -22,7 +22,7 @@ from py_trees.common import Access
 from vtm_bt import keys
 from vtm_bt.drivers.base import Clocked, Driver
 from vtm_bt.drivers.ownership import Actuators
-from vtm_bt.navigation import Navigation
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.trace import TraceRecorder
 from vtm_bt.trees.loader import LoadedTree
 
@@ -44,12 +44,12 @@ class Session:
     Args:
         loaded: the tree (from vtm_bt.trees.loader).
         driver: the robot.
-        navigation: the taught map made ready (None for trees without visual leaves).
+        indexed_map: the taught map with its indexes (None for trees without visual leaves).
         tick_period: seconds between ticks (simulated for a Clocked driver).
         trace: a text stream for one JSON record per tick, or None.
     """
 
-    def __init__(self, loaded: LoadedTree, driver: Driver, navigation: Navigation | None,
+    def __init__(self, loaded: LoadedTree, driver: Driver, indexed_map: IndexedMap | None,
                  tick_period: float = 0.1, trace: IO[str] | None = None) -> None:
         for key in list(Blackboard.storage):  # values an earlier run left behind
             Blackboard.unset(key)
@@ -65,7 +65,7 @@ class Session:
         self.tick_period = tick_period
         self.tree = py_trees.trees.BehaviourTree(loaded.root)
         self.recorder = TraceRecorder(self.tree, driver, trace)
-        self.tree.setup(driver=driver, actuators=self.actuators, navigation=navigation)
+        self.tree.setup(driver=driver, actuators=self.actuators, indexed_map=indexed_map)
         self.closed = False
 
     @property

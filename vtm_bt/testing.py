@@ -16,16 +16,16 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from vtm_bt.drivers.base import Frame
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import REGISTRIES, Registry, embodiment
 from vtm_bt.geometry import Pose
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import TaughtMap
-from vtm_bt.navigation import Navigation
 from vtm_bt.runner import Session
 from vtm_bt.trace import node_paths
 from vtm_bt.trees.loader import build_tree, load_tree
+from vtm_bt.vision.model import Frame
 from vtm_bt.world.loader import load_world
 from vtm_bt.world.spec import WorldSpec
 
@@ -139,8 +139,8 @@ class TreeHarness:
         if isinstance(taught, str | Path):
             taught = load_map(taught)
         self.taught = taught
-        self.navigation = Navigation.from_map(taught) if taught is not None else None
-        self.session = Session(self.loaded, self.driver, self.navigation,
+        self.indexed_map = IndexedMap.from_map(taught) if taught is not None else None
+        self.session = Session(self.loaded, self.driver, self.indexed_map,
                                tick_period=tick_period)
         self._paths = node_paths(self.session.root)
 

@@ -47,10 +47,10 @@ import cv2
 import numpy as np
 
 from vtm_bt.drivers import arcos_codec as codec
-from vtm_bt.drivers.base import Frame
-from vtm_bt.embodiment.robots import PIONEER, RobotSpec
 from vtm_bt.errors import DriverError, InputError
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import PIONEER, RobotSpec
+from vtm_bt.vision.model import Frame
 
 PULSE_PERIOD = 0.5  # seconds between PULSEs
 WALK_TOLERANCE = 0.003  # metres short of a walk's distance that count as arrived

@@ -13,35 +13,12 @@ teaching and the simulated runner use when present.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-import numpy as np
-
-from vtm_bt.embodiment.robots import RobotSpec
 from vtm_bt.errors import DriverError
 from vtm_bt.geometry import Pose
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One camera image with the angles it was taken at.
-
-    Attributes:
-        image: (H, W) uint8 grey or (H, W, 3) uint8 BGR pixels.
-        camera: the camera's name in the robot spec.
-        yaw: camera yaw relative to the robot body (head yaw + mount yaw), radians, CCW positive.
-        pitch: camera pitch relative to the body (head pitch + mount pitch), radians, up positive.
-        focal_px: focal distance in pixels (eq. 4.3).
-        time: the driver clock when the image was taken, seconds.
-    """
-
-    image: np.ndarray
-    camera: str
-    yaw: float
-    pitch: float
-    focal_px: float
-    time: float
+from vtm_bt.robots import RobotSpec
+from vtm_bt.vision.model import Frame
 
 
 @runtime_checkable

@@ -6,8 +6,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from vtm_bt.drivers.base import Driver
-from vtm_bt.embodiment.robots import RobotSpec
 from vtm_bt.errors import InputError
+from vtm_bt.robots import RobotSpec
 
 
 def open_driver(url: str, robot: RobotSpec, cameras: Sequence[str] = (),

@@ -27,10 +27,10 @@ from urllib.parse import parse_qs, urlsplit
 
 import numpy as np
 
-from vtm_bt.drivers.base import Frame
-from vtm_bt.embodiment.robots import NAO, RobotSpec
 from vtm_bt.errors import DriverError, InputError
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import NAO, RobotSpec
+from vtm_bt.vision.model import Frame
 
 try:
     import qi

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from vtm_bt.drivers.base import Frame
-from vtm_bt.embodiment.robots import RobotSpec, robot_spec
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import RobotSpec, robot_spec
+from vtm_bt.vision.model import Frame
 from vtm_bt.world.camera import Renderer, camera_view
 from vtm_bt.world.motion import Motion, SimClock
 from vtm_bt.world.physics import PhysicsWorld

@@ -31,8 +31,8 @@ from behaviours import (
     Stop,
 )
 from behaviours.perception import scan_views
-from vtm_bt.embodiment.robots import NAO, PIONEER, RobotSpec
 from vtm_bt.localisation.estimate import DEFAULT_PROPERTIES
+from vtm_bt.robots import NAO, PIONEER, RobotSpec
 from vtm_bt.trees.loader import LeafFactory, Registry
 
 

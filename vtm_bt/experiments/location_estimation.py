@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from vtm_bt.drawing.charts import line_plot
 from vtm_bt.experiments.common import cached_map, resolve_world
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.path_formation import PassJob, repeat_pass
-from vtm_bt.experiments.plots import line_plot
 from vtm_bt.experiments.stats import random_within_rates, within_rates
 from vtm_bt.localisation.bag_of_words import BagOfWords
 from vtm_bt.localisation.estimate import estimate_location, most_matches

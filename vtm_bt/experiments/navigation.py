@@ -14,6 +14,7 @@ its peer: the estimator (most matches, bag of words, beside eq. 4.7) or the head
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,13 +23,14 @@ from typing import Any
 import cv2
 import numpy as np
 
+from vtm_bt.drawing.charts import line_plot
 from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
 from vtm_bt.experiments.common import cached_map, default_tree, resolve_world, sample_starts
 from vtm_bt.experiments.parallel import run_jobs
-from vtm_bt.experiments.plots import line_plot
 from vtm_bt.experiments.stats import clopper_pearson, rate_with_limits
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.jobs import run_tree
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.report import route_length
@@ -134,16 +136,24 @@ class Kidnapper:
             session.driver.teleport(self.to)  # type: ignore[attr-defined]
 
 
+@functools.lru_cache(maxsize=2)
+def indexed(map_file: str) -> IndexedMap:
+    """The map file loaded and indexed once per worker process: a worker runs run after run
+    on one map, and indexing (the bag of words' k-means above all) takes seconds."""
+    return IndexedMap.from_map(load_map(map_file))
+
+
 def navigation_run(job: RunJob) -> dict[str, Any]:
     """One run: the run_tree report plus "run" and, when kidnapped, "kidnapped_to"."""
     world = job.world if isinstance(job.world, WorldSpec) else load_world(job.world)
-    taught = load_map(job.map_file)
+    index = indexed(job.map_file)
+    taught = index.taught
     kidnapper = None
     if job.kidnap_after > 0:
         kidnapper = Kidnapper(world, world.path(taught.path), job.kidnap_after,
                               job.kidnap_radius, job.seed,
                               embodiment(job.embodiment).robot.radius + 0.05)
-    report = run_tree(job.tree, world, taught, embodiment_name=job.embodiment, start=job.start,
+    report = run_tree(job.tree, world, index, embodiment_name=job.embodiment, start=job.start,
                       seed=job.seed, max_steps=job.max_steps,
                       driver_options=dict(job.driver_options) or None, on_tick=kidnapper,
                       leaf_options=BASELINES[job.baseline] if job.baseline else None)

@@ -28,20 +28,20 @@ from typing import Any
 
 import numpy as np
 
+from vtm_bt.drawing.charts import bar_plot, pose_arrows, side_by_side
 from vtm_bt.drivers.base import wait_until_idle
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import Embodiment, embodiment
 from vtm_bt.experiments.common import cached_map, resolve_world
 from vtm_bt.experiments.parallel import run_jobs
-from vtm_bt.experiments.plots import bar_plot, pose_arrows, side_by_side
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.bag_of_words import BowVocabulary, view_words
 from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import heading_correction
+from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import Location, TaughtMap
-from vtm_bt.mapping.teach import look_around
-from vtm_bt.navigation import Navigation
+from vtm_bt.teaching import look_around
 from vtm_bt.vision.detector import Detector
 from vtm_bt.vision.properties import best_views
 from vtm_bt.world.loader import load_world
@@ -97,8 +97,8 @@ def repeat_pass(job: PassJob) -> dict[str, Any]:
     rng = np.random.default_rng(job.seed)
     driver = SimDriver(world, emb.robot, seed=job.seed,
                        start=_perturb(locations[0].pose, rng, job.offset))
-    nav = Navigation.from_map(taught)
-    detector = Detector(nav.backend, nav.bank, min_matches=taught.min_matches)
+    indexed = IndexedMap.from_map(taught)
+    detector = Detector(indexed.backend, indexed.bank, min_matches=taught.min_matches)
     vocabulary = BowVocabulary(job.vocabulary) if job.vocabulary is not None else None
     stops = []
     for i, loc in enumerate(locations):

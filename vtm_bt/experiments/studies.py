@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from vtm_bt.drawing.charts import line_plot
 from vtm_bt.embodiment.profiles import embodiment
 from vtm_bt.experiments.common import sample_starts
 from vtm_bt.experiments.navigation import (
@@ -32,7 +33,6 @@ from vtm_bt.experiments.navigation import (
     run_detail,
 )
 from vtm_bt.experiments.parallel import run_jobs
-from vtm_bt.experiments.plots import line_plot
 from vtm_bt.experiments.stats import rate_with_limits
 from vtm_bt.world.free_space import free_space
 from vtm_bt.world.spec import Landmark, Obstacle, PathSpec, WorldSpec

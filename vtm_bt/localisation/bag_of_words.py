@@ -17,8 +17,9 @@ import cv2
 import numpy as np
 
 from vtm_bt.localisation.estimate import Estimate
-from vtm_bt.mapping.model import VIEW_KEYPOINTS, Location, require_views
+from vtm_bt.mapping.model import Location, require_views
 from vtm_bt.vision.detection import Detection
+from vtm_bt.vision.model import VIEW_KEYPOINTS
 
 WORDS = 200
 """Vocabulary size: 200 words over 9 to 90 places (experiment 2 and the navigation worlds)."""

@@ -17,7 +17,8 @@ import cv2
 import numpy as np
 
 from vtm_bt.geometry import wrap_angle
-from vtm_bt.mapping.model import Location, ViewFeatures
+from vtm_bt.mapping.model import Location
+from vtm_bt.vision.model import ViewFeatures
 
 SAME_VIEW = math.radians(1.0)
 """Two views are the same view when their camera matches and yaw and pitch agree within this."""

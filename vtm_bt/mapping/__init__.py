@@ -1,1 +1,4 @@
-"""Taught paths: object models, training locations (vector fields), teaching, the map file."""
+"""Taught paths: training locations (vector fields), the taught map, the map file.
+
+Teaching itself drives a robot and lives above the drivers (``vtm_bt.teaching``).
+"""

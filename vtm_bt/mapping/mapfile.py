@@ -39,8 +39,9 @@ import numpy as np
 
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import FeatureConfig, Location, ObjectModel, TaughtMap, ViewFeatures
+from vtm_bt.mapping.model import Location, TaughtMap
 from vtm_bt.vision.detection import Detection
+from vtm_bt.vision.model import FeatureConfig, ObjectModel, ViewFeatures
 
 MAP_FORMAT = "vtm-bt-map"
 MAP_VERSION = 3

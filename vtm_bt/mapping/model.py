@@ -1,9 +1,10 @@
-"""The taught map as plain dataclasses: object models and training locations.
+"""The taught map as plain dataclasses: training locations and the map that holds them.
 
-An object model is one training image (section 4.3.2): its keypoints (pixels) and descriptors.
 A training location is a pose with the detections the robot stored there (section 5.3), and
 the strongest keypoints of every view it took there (what the peers of the thesis' method -
-the bag of visual words and the Bearnav heading correction - compare against).
+the bag of visual words and the Bearnav heading correction - compare against). The object
+models, view features and feature configuration it refers to are vision's
+(``vtm_bt.vision.model``).
 """
 
 from __future__ import annotations
@@ -11,53 +12,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.vision.detection import Detection
-
-
-@dataclass(frozen=True)
-class ObjectModel:
-    """One training image turned into a model.
-
-    Attributes:
-        id: index of the model in the bank (0..M-1).
-        keypoints: (N, 2) float32 pixel coordinates of the keypoints.
-        descriptors: (N, D) float32 (SIFT, KAZE, SURF) or uint8 (ORB) descriptors.
-        image_size: (width, height) of the training image, pixels.
-        pose: where the image was taken (odometry or true pose while teaching), for reports.
-        camera_yaw: camera yaw relative to the body when it was taken, radians.
-    """
-
-    id: int
-    keypoints: np.ndarray
-    descriptors: np.ndarray
-    image_size: tuple[int, int]
-    pose: Pose
-    camera_yaw: float = 0.0
-
-
-VIEW_KEYPOINTS = 200
-"""Keypoints a map keeps per image of a training location (strongest first), for the peers."""
-
-
-@dataclass(frozen=True, eq=False)
-class ViewFeatures:
-    """The keypoints of one camera image taken at a training location.
-
-    Attributes:
-        camera: the camera's name in the robot spec.
-        yaw, pitch: camera angles relative to the body, radians (as ``Frame``).
-        keypoints: (N, 2) float32 pixel coordinates, strongest first.
-        descriptors: (N, D) float32 or uint8 descriptors, in the same order.
-    """
-
-    camera: str
-    yaw: float
-    pitch: float
-    keypoints: np.ndarray
-    descriptors: np.ndarray
+from vtm_bt.vision.model import FeatureConfig, ObjectModel, ViewFeatures
 
 
 @dataclass(frozen=True)
@@ -101,14 +58,6 @@ def require_views(locations: Sequence[Location], needed_by: str) -> None:
         raise ValueError(f"{needed_by} needs the taught views of every location; locations "
                          f"{bare[:5]} have none (teach the path again: maps before version 3 "
                          f"do not keep them)")
-
-
-@dataclass(frozen=True)
-class FeatureConfig:
-    """Which feature backend built the models, and its parameters."""
-
-    name: str
-    params: dict[str, float | int | bool | str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

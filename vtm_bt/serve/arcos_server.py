@@ -37,8 +37,8 @@ import numpy as np
 
 from vtm_bt.drivers import arcos_codec as codec
 from vtm_bt.drivers.sim import SimDriver
-from vtm_bt.embodiment.robots import PIONEER, RangeSensor, RobotSpec
 from vtm_bt.errors import InputError
+from vtm_bt.robots import PIONEER, RangeSensor, RobotSpec
 from vtm_bt.serve.camera_stream import MjpegServer
 from vtm_bt.world.motion import STILL
 from vtm_bt.world.ranges import read_ranges

@@ -27,8 +27,8 @@ import numpy as np
 
 from vtm_bt.drivers.naoqi import BUMPER_KEYS, SONAR_KEYS
 from vtm_bt.drivers.sim import SimDriver
-from vtm_bt.embodiment.robots import NAO
 from vtm_bt.errors import DriverError, InputError
+from vtm_bt.robots import NAO
 from vtm_bt.world.spec import WorldSpec
 
 try:

@@ -12,11 +12,10 @@ from collections.abc import Collection, Sequence
 
 import numpy as np
 
-from vtm_bt.drivers.base import Frame
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import ObjectModel, ViewFeatures
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.features import FeatureBackend
+from vtm_bt.vision.model import Frame, ObjectModel, ViewFeatures
 from vtm_bt.vision.model_bank import ModelBank
 from vtm_bt.vision.properties import best_views, detection_from_match
 

@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.errors import VtmError
-from vtm_bt.mapping.model import FeatureConfig
+from vtm_bt.vision.model import FeatureConfig
 
 Param = float | int | bool | str
 

@@ -34,7 +34,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.errors import VtmError
-from vtm_bt.mapping.model import ObjectModel
+from vtm_bt.vision.model import ObjectModel
 
 RANSAC_MAX_ITERS = 500
 """RANSAC iteration cap (OpenCV's default of 2000 costs up to 5x more per look-around)."""

@@ -20,8 +20,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from vtm_bt.drivers.base import Frame
 from vtm_bt.vision.detection import Detection
+from vtm_bt.vision.model import Frame
 from vtm_bt.vision.model_bank import ModelMatch
 
 

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from vtm_bt.embodiment.robots import CameraMount
 from vtm_bt.geometry import Pose, box_corners, wrap_angle
+from vtm_bt.robots import CameraMount
 from vtm_bt.world.spec import Obstacle, Texture, WorldSpec
 from vtm_bt.world.textures import MAX_LONG_PX, texture_image
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vtm_bt.embodiment.robots import RobotSpec
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import RobotSpec
 
 _EPS = 1e-9  # seconds: what is left of a command or a pause below this counts as done
 

@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pymunk
 
-from vtm_bt.embodiment.robots import RobotSpec
 from vtm_bt.geometry import Pose, box_corners, wrap_angle
+from vtm_bt.robots import RobotSpec
 from vtm_bt.world.spec import Obstacle, WorldSpec
 
 WALL_RADIUS = 0.01  # metres: half the thickness of a wall segment

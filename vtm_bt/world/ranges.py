@@ -13,8 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from vtm_bt.embodiment.robots import RangeSensor
 from vtm_bt.geometry import Pose
+from vtm_bt.robots import RangeSensor
 from vtm_bt.world.physics import SENSOR_FILTER, PhysicsWorld
 
 

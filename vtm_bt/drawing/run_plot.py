@@ -6,10 +6,10 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from vtm_bt.drawing.topview import TopViewCanvas, draw_top_view
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.trace import TraceRecorder
 from vtm_bt.world.spec import PathSpec, WorldSpec
-from vtm_bt.world.topview import TopViewCanvas, draw_top_view
 
 TRUE = (40, 160, 40)
 ODOMETRY = (0, 140, 255)

@@ -17,12 +17,13 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from vtm_bt.drivers.base import Driver, Frame, GroundTruth, wait_until_idle
+from vtm_bt.drivers.base import Driver, GroundTruth, wait_until_idle
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.mapping.field import TrainingLocation
-from vtm_bt.mapping.model import VIEW_KEYPOINTS, Location, ObjectModel, TaughtMap
+from vtm_bt.mapping.model import Location, TaughtMap
 from vtm_bt.vision.detector import Detector, build_models
 from vtm_bt.vision.features import FeatureBackend
+from vtm_bt.vision.model import VIEW_KEYPOINTS, Frame, ObjectModel
 from vtm_bt.vision.model_bank import ModelBank
 from vtm_bt.vision.properties import best_views
 

@@ -12,9 +12,9 @@ from collections.abc import Mapping, Sequence
 import cv2
 import numpy as np
 
+from vtm_bt.drawing.topview import TopViewCanvas, draw_top_view
 from vtm_bt.geometry import Pose
 from vtm_bt.world.spec import WorldSpec
-from vtm_bt.world.topview import TopViewCanvas, draw_top_view
 
 Color = tuple[int, int, int]
 PALETTE: tuple[Color, ...] = ((180, 90, 30), (40, 40, 200), (40, 150, 40), (0, 140, 255),
