@@ -39,7 +39,7 @@ from vtm_bt.vision.detector import Detector, build_models  # noqa: E402
 from vtm_bt.vision.features import FeatureBackend, make_backend  # noqa: E402
 from vtm_bt.vision.model import Frame, ObjectModel
 from vtm_bt.vision.model_bank import ModelBank, ModelMatch  # noqa: E402
-from vtm_bt.vision.synthetic import poster, random_quad, view  # noqa: E402
+from vtm_bt.world.synthetic_views import poster, random_quad, view  # noqa: E402
 
 POSTERS = 200
 SIZE = (640, 480)

@@ -11,11 +11,11 @@ import cv2
 import numpy as np
 import pytest
 
-from vtm_bt.drivers import arcos_codec as codec
 from vtm_bt.drivers.arcos import ArcosDriver
 from vtm_bt.drivers.base import Driver, wait_until_idle
 from vtm_bt.errors import DriverError, InputError
 from vtm_bt.jobs import run_tree, teach_map
+from vtm_bt.protocols import arcos as codec
 from vtm_bt.serve.arcos_server import ArcosServer, parse_listen
 from vtm_bt.world.loader import load_world
 from vtm_bt.world.motion import STILL

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vtm_bt.drivers import arcos_codec as codec
+from vtm_bt.protocols import arcos as codec
 
 
 def test_sync0_packet_bytes():

@@ -13,17 +13,17 @@ from vtm_bt.debugger import Debugger
 NAO_NAVIGATE = Path(__file__).resolve().parents[1] / "trees" / "nao_navigate.yaml"
 
 
-def session(harness, small_map, script: str) -> tuple[Debugger, str]:
-    debugger = Debugger(harness(NAO_NAVIGATE, taught=small_map))
+def session(harness, small_map, script: str):
+    """The harness (for its InjectingDriver's call log) and what the debugger printed."""
+    h = harness(NAO_NAVIGATE, taught=small_map)
     out = io.StringIO()
-    assert debugger.repl(io.StringIO(script), out) == 0
-    return debugger, out.getvalue()
+    assert Debugger(h.session).repl(io.StringIO(script), out) == 0
+    return h, out.getvalue()
 
 
 def test_step_break_continue_view_quit(harness, small_map, tmp_path) -> None:
     view = tmp_path / "x.png"
-    debugger, text = session(harness, small_map, f"s\nb Detect\nc\nv {view}\nq\n")
-    h = debugger.h
+    h, text = session(harness, small_map, f"s\nb Detect\nc\nv {view}\nq\n")
     # s: one tick, the tree with statuses: LookAround running ([*]), Explore not ticked ([-])
     first = text.split("(vtm-bt) ")[1]
     assert first.startswith("--- tick ")
@@ -50,19 +50,28 @@ def test_bb_prints_the_blackboard(harness, small_map) -> None:
 
 
 def test_break_on_status_and_bad_commands(harness, small_map) -> None:
-    debugger, text = session(harness, small_map,
-                             "b Detekt\nb Detect:DONE\nb FAILURE\nb LookAround:SUCCESS\nc\n")
+    h, text = session(harness, small_map,
+                      "b Detekt\nb Detect:DONE\nb FAILURE\nb LookAround:SUCCESS\nc\n")
     # An unknown node or status is reported and the loop goes on.
     assert "0 nodes named 'Detekt'" in text
     assert "unknown status 'DONE'" in text
     # The first breakpoint to hit: LookAround ended SUCCESS (the root never failed before).
     assert "break: Navigate/Visual step/LookAround is SUCCESS" in text
-    assert debugger.h.session.tree.count == 151
-    # End of input without q: the robot is stopped too.
-    assert debugger.h.driver.calls[-1] == "stop"
+    assert h.session.tree.count == 151
+    # End of input without q: the robot is stopped too, and the session closed.
+    assert h.driver.calls[-1] == "stop" and h.session.closed
 
 
 def test_continue_n_ticks(harness, small_map) -> None:
-    debugger, text = session(harness, small_map, "c 5\nt\nq\n")
-    assert debugger.h.session.tree.count == 5
+    h, text = session(harness, small_map, "c 5\nt\nq\n")
+    assert h.session.tree.count == 5
     assert "LookAround [*]" in text.split("(vtm-bt) ")[2]  # the tree after `t`
+
+
+def test_from_files_runs_the_session_of_vtm_bt_debug(small_world_file, small_map_file) -> None:
+    debugger = Debugger.from_files(NAO_NAVIGATE, small_world_file, small_map_file, seed=3)
+    out = io.StringIO()
+    assert debugger.repl(io.StringIO("s\ns\nq\n"), out) == 0
+    text = out.getvalue()
+    assert "--- tick 2 " in text and text.rstrip().endswith("stopped.")
+    assert debugger.session.closed and not debugger.session.driver.busy()

@@ -12,7 +12,7 @@ from vtm_bt.vision.detector import Detector, build_models
 from vtm_bt.vision.features import make_backend
 from vtm_bt.vision.model import Frame, ObjectModel
 from vtm_bt.vision.model_bank import ModelBank
-from vtm_bt.vision.synthetic import poster, random_quad, view
+from vtm_bt.world.synthetic_views import poster, random_quad, view
 
 F = focal_length_px(640, 480, math.radians(58.0))
 PLAIN = np.full((480, 640), 190, np.uint8)

@@ -11,7 +11,7 @@ from vtm_bt.vision.detector import build_models
 from vtm_bt.vision.features import make_backend
 from vtm_bt.vision.model import ObjectModel
 from vtm_bt.vision.model_bank import ModelBank
-from vtm_bt.vision.synthetic import poster, random_quad, view
+from vtm_bt.world.synthetic_views import poster, random_quad, view
 
 TARGET = 3
 

@@ -10,7 +10,7 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,9 @@ from vtm_bt.world.spec import WorldSpec  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 TREE = ROOT / "trees" / "nao_navigate.yaml"
 SPEED = 30.0  # simulated seconds per wall second in the served simulator
+TIMEOUT = 2.0  # the driver's call timeout, wall seconds (NaoqiDriver's default)
+MARGIN = 0.5  # wall seconds allowed past a timeout: the driver's 50 ms wait slices and the rest
+POLL = 0.002  # wall seconds between two polls of a condition
 
 
 def driver_url(server: NaoqiServer) -> str:
@@ -48,7 +51,7 @@ def server(small_world: WorldSpec) -> Iterator[NaoqiServer]:
 
 @pytest.fixture
 def driver(server: NaoqiServer) -> Iterator[NaoqiDriver]:
-    connected = NaoqiDriver(driver_url(server), timeout=2.0)
+    connected = NaoqiDriver(driver_url(server), timeout=TIMEOUT)
     yield connected
     connected.close()
 
@@ -77,6 +80,35 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def wait_until(condition: Callable[[], bool], timeout: float, what: str) -> None:
+    """Poll ``condition`` every POLL until it holds; fail the test after ``timeout`` wall s."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"{what}: not within {timeout:.2f} s")
+        time.sleep(POLL)
+
+
+def let_simulated_time_pass(server: NaoqiServer, seconds: float) -> None:
+    """Return once the served simulator's clock has advanced ``seconds`` (simulated), so a check
+    after it has really seen that much simulated time, however slow the machine."""
+    until = server.sim.now() + seconds
+    wait_until(lambda: server.sim.now() >= until, seconds / SPEED + TIMEOUT,
+               f"{seconds} simulated seconds passing")
+
+
+def wait_stopped(process: subprocess.Popen, timeout: float) -> None:
+    """Return once every thread of the child ``process`` has stopped (after SIGSTOP)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        pid, status = os.waitpid(process.pid, os.WUNTRACED | os.WNOHANG)
+        if pid == process.pid and os.WIFSTOPPED(status):
+            return
+        if time.monotonic() > deadline:
+            pytest.fail(f"vtm-bt serve did not stop within {timeout:.2f} s")
+        time.sleep(POLL)
 
 
 # --- the URL ---------------------------------------------------------------------------------
@@ -125,8 +157,7 @@ def test_busy_lasts_the_head_move_and_its_settling_in_simulated_time(
         server: NaoqiServer, driver: NaoqiDriver) -> None:
     started = server.sim.now()
     driver.set_head(math.radians(60), 0.0)
-    while driver.busy():
-        time.sleep(0.002)
+    wait_until_idle(driver, timeout=TIMEOUT, period=POLL)  # DriverError if busy never ends
     elapsed = server.sim.now() - started
     expected = math.radians(60) / NAO.head_speed + NAO.settle_s  # 0.5 + 0.5 s
     assert expected - 0.01 <= elapsed <= expected + 0.2 * SPEED  # a poll's worth late at most
@@ -160,11 +191,11 @@ def test_set_velocity_drives_until_stop(server: NaoqiServer, driver: NaoqiDriver
     start = server.sim.true_pose()
     driver.set_velocity(0.1, 0.0)
     assert not driver.busy()  # driving at a velocity lasts until told otherwise
-    time.sleep(0.1)  # 3 simulated seconds: about 0.3 m
+    let_simulated_time_pass(server, 3.0)  # about 0.3 m
     driver.stop()
     stopped = server.sim.true_pose()
-    time.sleep(0.05)
     assert math.hypot(stopped.x - start.x, stopped.y - start.y) > 0.1
+    let_simulated_time_pass(server, 3.0)
     assert server.sim.true_pose() == stopped
 
 
@@ -173,9 +204,11 @@ def test_set_velocity_drives_until_stop(server: NaoqiServer, driver: NaoqiDriver
 def test_unreachable_port_is_one_clear_error_quickly() -> None:
     port = free_port()
     started = time.monotonic()
-    with pytest.raises(DriverError, match=f"cannot reach NAOqi at tcp://127.0.0.1:{port}"):
-        NaoqiDriver(f"naoqi://127.0.0.1:{port}", timeout=2.0)
-    assert time.monotonic() - started < 3.0
+    with pytest.raises(DriverError, match=f"cannot reach NAOqi at tcp://127.0.0.1:{port}") as err:
+        NaoqiDriver(f"naoqi://127.0.0.1:{port}", timeout=TIMEOUT)
+    # Refused at once: a connect that waited out its timeout takes TIMEOUT or more.
+    assert time.monotonic() - started < TIMEOUT
+    assert "no answer within" not in str(err.value)
 
 
 def test_server_closed_mid_walk_fails_the_next_call_within_two_seconds(
@@ -184,26 +217,29 @@ def test_server_closed_mid_walk_fails_the_next_call_within_two_seconds(
     assert driver.busy()
     server.close()
     started = time.monotonic()
-    with pytest.raises(DriverError, match="naoqi: ALMotion"):
+    # The closed connection fails the call; it is not waited out (that takes TIMEOUT or more).
+    with pytest.raises(DriverError, match=r"naoqi: ALMotion\.\w+ failed"):
         driver.busy()
-    assert time.monotonic() - started < 2.0
+    assert time.monotonic() - started < TIMEOUT
 
 
 def test_a_hung_robot_times_out_once_then_fails_at_once(small_world_file: Path) -> None:
+    timeout = 1.0
     process, url = serve_process(small_world_file)
     try:
-        driver = NaoqiDriver(url, timeout=1.0)
+        driver = NaoqiDriver(url, timeout=timeout)
         driver.walk(0.5)
         os.kill(process.pid, signal.SIGSTOP)  # the robot stops answering, the socket stays up
+        wait_stopped(process, TIMEOUT)
         started = time.monotonic()
         with pytest.raises(DriverError, match=r"naoqi: ALMotion.moveIsActive timed out after 1.0"):
             driver.busy()
-        assert time.monotonic() - started < 1.5
+        assert timeout <= time.monotonic() - started < timeout + MARGIN
         started = time.monotonic()
         with pytest.raises(DriverError, match="timed out"):
             driver.capture()
         driver.close()  # stop sent without waiting, nothing released
-        assert time.monotonic() - started < 0.5
+        assert time.monotonic() - started < timeout  # no call waited (that takes timeout)
     finally:
         os.kill(process.pid, signal.SIGCONT)
         process.kill()
@@ -214,14 +250,15 @@ def test_a_killed_server_process_fails_the_next_call_within_two_seconds(
         small_world_file: Path) -> None:
     process, url = serve_process(small_world_file)
     try:
-        driver = NaoqiDriver(url, timeout=2.0)
+        driver = NaoqiDriver(url, timeout=TIMEOUT)
         assert driver.capture()[0].image.shape == (480, 640)
         process.kill()
         process.wait()
         started = time.monotonic()
-        with pytest.raises(DriverError):
+        # The dead peer fails the call; it is not waited out (that takes TIMEOUT or more).
+        with pytest.raises(DriverError, match=r"naoqi: \w+\.\w+ failed"):
             driver.capture()
-        assert time.monotonic() - started < 2.0
+        assert time.monotonic() - started < TIMEOUT
         driver.close()
     finally:
         process.kill()
@@ -243,7 +280,7 @@ def test_the_shipped_tree_reaches_the_target_through_naoqi(
 def test_a_robot_lost_mid_run_fails_the_run_within_two_seconds_after_a_stop(
         server: NaoqiServer, small_world: WorldSpec, orb_map: TaughtMap,
         monkeypatch: pytest.MonkeyPatch) -> None:
-    driver = NaoqiDriver(driver_url(server))
+    driver = NaoqiDriver(driver_url(server), timeout=TIMEOUT)
     stops: list[float] = []
     real_stop = driver.stop
     monkeypatch.setattr(driver, "stop", lambda: (stops.append(time.monotonic()), real_stop()))
@@ -251,13 +288,19 @@ def test_a_robot_lost_mid_run_fails_the_run_within_two_seconds_after_a_stop(
 
     def lose_robot(session) -> None:
         if session.tree.count == 15 and not lost:  # mid look-around
-            server.close()
             lost.append(time.monotonic())
+            server.close()
 
     report = run_tree(TREE, small_world, orb_map, driver=driver, on_tick=lose_robot)
+    ended = time.monotonic()
+    assert lost, "the run ended before the robot was lost"
     assert report["failure"].startswith("DriverError: naoqi:")
     assert not report["stopped"] and not report["reached"]
-    assert stops and stops[-1] - lost[0] < 2.0
+    # A stop after the loss, and the run over, within one call timeout (the failing call, or
+    # the unanswered stop) and a margin.
+    stops_after = [t for t in stops if t >= lost[0]]
+    assert stops_after and stops_after[0] - lost[0] < TIMEOUT + MARGIN
+    assert ended - lost[0] < TIMEOUT + MARGIN
 
 
 def test_ctrl_c_mid_walk_stops_the_served_robot(server: NaoqiServer, small_world: WorldSpec,
@@ -273,5 +316,5 @@ def test_ctrl_c_mid_walk_stops_the_served_robot(server: NaoqiServer, small_world
                       on_tick=interrupt_while_walking)
     assert report["failure"] == "interrupted"
     pose = server.sim.true_pose()
-    time.sleep(0.1)  # 3 simulated seconds
+    let_simulated_time_pass(server, 3.0)
     assert server.sim.true_pose() == pose

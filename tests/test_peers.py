@@ -22,7 +22,7 @@ from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.features import make_backend
 from vtm_bt.vision.model import ViewFeatures
-from vtm_bt.vision.synthetic import poster
+from vtm_bt.world.synthetic_views import poster
 
 
 def det(model: int, matches: int) -> Detection:

@@ -155,3 +155,21 @@ def test_nao_navigate_reaches_the_target_of_the_small_map(harness, small_map,
     assert estimates[-1][3] and estimates[-2][3]  # two target estimates confirmed it
     assert not h.driver.sim.busy()
     json.dumps(h.session.recorder.last)  # the last trace record holds only JSON values
+
+
+def test_a_finished_run_leaves_no_blackboard_state_behind(harness) -> None:
+    """Experiment workers run many runs in one process: each run shuts its tree down and
+    releases every blackboard client with its values."""
+    from py_trees.blackboard import Blackboard
+
+    before = set(Blackboard.clients)
+    for run in range(2):
+        h = harness(walker())
+        tree_clients = {c.id() for n in h.root.iterate() for c in n.blackboards}
+        assert tree_clients | {h.session.bb.id()} <= set(Blackboard.clients)
+        outcome = h.session.run(max_steps=1)
+        assert (outcome.steps, h.session.closed) == (1, True), run
+        assert not (tree_clients | {h.session.bb.id()}) & set(Blackboard.clients)
+        assert not Blackboard.storage  # /nav/steps and every other value released
+        assert h.root.status == INV  # halted: shutdown() after stop()
+    assert set(Blackboard.clients) <= before

@@ -10,7 +10,7 @@ import pytest
 
 from vtm_bt.errors import InputError
 from vtm_bt.world.spec import Texture
-from vtm_bt.world.textures import texture_image, texture_size
+from vtm_bt.world.textures import procedural_image, texture_image, texture_size
 
 
 def procedural(seed: int, width_m: float = 1.0, height_m: float = 0.8) -> np.ndarray:
@@ -52,6 +52,17 @@ def test_procedural_is_rich_in_corners_and_blobs():
     corners = cv2.goodFeaturesToTrack(image, 1000, 0.01, 5)
     assert corners is not None and len(corners) > 300
     assert image.std() > 30  # varied grey levels, not a flat field
+
+
+def test_procedural_image_is_the_procedural_texture_at_any_pixel_size():
+    # texture_image's procedural kind and the test posters (world/synthetic_views) both draw here.
+    assert np.array_equal(procedural_image(11, 800, 640), procedural(11))
+    poster = procedural_image(4, 800, 600)
+    assert poster.shape == (600, 800) and poster.dtype == np.uint8
+    assert len(cv2.SIFT_create().detect(poster)) > 300
+    assert len(cv2.ORB_create(1000).detect(poster)) > 300
+    with pytest.raises(ValueError, match="positive"):
+        procedural_image(4, 0, 600)
 
 
 def test_image_texture_loads(tmp_path):

@@ -1,4 +1,4 @@
-"""``vtm-bt debug``: step a tree tick by tick in the terminal.
+"""``vtm-bt debug``: step a tree tick by tick in the terminal, on a runner ``Session``.
 
 After every tick it prints the tree with statuses and the blackboard keys that changed.
 Commands (one per line): ``s``/``step`` (or an empty line) ticks once; ``c [N]``/``continue [N]``
@@ -18,30 +18,45 @@ from typing import IO
 import py_trees
 from py_trees.common import Status
 
+from vtm_bt.drivers.sim import SimDriver
+from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
 from vtm_bt.images import write_image
-from vtm_bt.testing import TreeHarness
+from vtm_bt.localisation.indexed_map import IndexedMap
+from vtm_bt.mapping.mapfile import load_map
+from vtm_bt.runner import Session
+from vtm_bt.trace import find_node
+from vtm_bt.trees.loader import load_tree
+from vtm_bt.world.loader import load_world
 
 STATUSES = {s.value: s for s in Status}
 
 
 class Debugger:
-    """An interactive loop over a TreeHarness."""
+    """An interactive loop over a runner Session (any driver: the simulator or a robot)."""
 
-    def __init__(self, harness: TreeHarness) -> None:
-        self.h = harness
+    def __init__(self, session: Session) -> None:
+        self.session = session
         self.breaks: list[tuple[str | None, Status | None]] = []
 
     @classmethod
     def from_files(cls, tree: str | Path, world: str | Path, map_file: str | Path, *,
                    embodiment_name: str | None = None, seed: int = 0) -> Debugger:
-        return cls(TreeHarness(tree, world, taught=map_file, embodiment_name=embodiment_name,
-                               seed=seed))
+        """A session of ``tree`` against the simulated ``world`` with the map ``map_file``."""
+        spec = load_world(world)
+        indexed = IndexedMap.from_map(load_map(map_file))
+        loaded = load_tree(tree, REGISTRIES, embodiment_name)
+        driver = SimDriver(spec, embodiment(loaded.embodiment).robot, seed=seed)
+        return cls(Session(loaded, driver, indexed))
+
+    @property
+    def root(self) -> py_trees.behaviour.Behaviour:
+        return self.session.root
 
     def _hit(self) -> str | None:
-        visited = self.h.session.recorder.last.get("statuses", {})
+        visited = self.session.recorder.last.get("statuses", {})
         for name, status in self.breaks:
             if name is None:
-                if self.h.root.status == status:
+                if self.root.status == status:
                     return f"root is {status.value}"
                 continue
             ran = {p: s for p, s in visited.items() if p == name or p.split("/")[-1] == name}
@@ -51,15 +66,15 @@ class Debugger:
         return None
 
     def _tick(self, out: IO[str], quiet: bool = False) -> None:
-        self.h.tick()
+        self.session.tick()
         if not quiet:
             self._show(out)
 
     def _show(self, out: IO[str]) -> None:
-        rec = self.h.session.recorder.last
+        rec = self.session.recorder.last
         out.write(f"--- tick {rec.get('tick')}  t={rec.get('time')} s  "
                   f"pose={rec.get('true_pose')}  odometry={rec.get('odometry')}\n")
-        out.write(py_trees.display.unicode_tree(self.h.root, show_status=True) + "\n")
+        out.write(py_trees.display.unicode_tree(self.root, show_status=True) + "\n")
         for key, value in rec.get("changed", {}).items():
             out.write(f"  {key} = {json.dumps(value)}\n")
 
@@ -68,51 +83,61 @@ class Debugger:
         words = line.split()
         verb, rest = (words[0], words[1:]) if words else ("s", [])
         if verb in ("q", "quit", "exit"):
-            self.h.session.halt()
+            self.session.halt()
             out.write("stopped.\n")
             return False
         if verb in ("s", "step"):
             self._tick(out)
         elif verb in ("c", "continue"):
-            limit = int(rest[0]) if rest else None
-            n = 0
-            while limit is None or n < limit:
-                self._tick(out, quiet=True)
-                n += 1
-                hit = self._hit()
-                if hit or self.h.session.arrived:
-                    out.write(f"break: {hit or 'arrived'}\n")
-                    break
-            self._show(out)
+            self._continue(int(rest[0]) if rest else None, out)
         elif verb in ("b", "break") and rest:
-            name, _, status = rest[0].partition(":")
-            if name.upper() in STATUSES and not status:
-                self.breaks.append((None, STATUSES[name.upper()]))
-            elif status and status.upper() not in STATUSES:
-                out.write(f"unknown status {status!r}; expected one of {sorted(STATUSES)}\n")
-            else:
-                self.h.node(name)  # KeyError (reported below) for an unknown node
-                self.breaks.append((name, STATUSES[status.upper()] if status else None))
-            out.write(f"breakpoints: {self.breaks}\n")
+            self._break(rest[0], out)
         elif verb == "d":
             self.breaks.clear()
         elif verb in ("v", "view") and rest:
-            for frame in self.h.driver.sim.capture():
-                target = Path(rest[0])
-                if len(self.h.driver.robot.cameras) > 1:
-                    target = target.with_name(f"{target.stem}_{frame.camera}{target.suffix}")
-                write_image(target, frame.image)
-                out.write(f"saved {target}\n")
+            self._save_view(Path(rest[0]), out)
         elif verb == "bb":
             out.write(py_trees.display.unicode_blackboard() + "\n")
         elif verb in ("t", "tree"):
-            out.write(py_trees.display.unicode_tree(self.h.root, show_status=True) + "\n")
+            out.write(py_trees.display.unicode_tree(self.root, show_status=True) + "\n")
         else:
             out.write(__doc__.split("\n\n", 1)[1])
         return True
 
+    def _continue(self, limit: int | None, out: IO[str]) -> None:
+        n = 0
+        while limit is None or n < limit:
+            self._tick(out, quiet=True)
+            n += 1
+            hit = self._hit()
+            if hit or self.session.arrived:
+                out.write(f"break: {hit or 'arrived'}\n")
+                break
+        self._show(out)
+
+    def _break(self, spec: str, out: IO[str]) -> None:
+        name, _, status = spec.partition(":")
+        if name.upper() in STATUSES and not status:
+            self.breaks.append((None, STATUSES[name.upper()]))
+        elif status and status.upper() not in STATUSES:
+            out.write(f"unknown status {status!r}; expected one of {sorted(STATUSES)}\n")
+        else:
+            find_node(self.root, name)  # KeyError (reported by repl) for an unknown node
+            self.breaks.append((name, STATUSES[status.upper()] if status else None))
+        out.write(f"breakpoints: {self.breaks}\n")
+
+    def _save_view(self, target: Path, out: IO[str]) -> None:
+        driver = self.session.driver
+        for frame in driver.capture():
+            path = target
+            if len(driver.robot.cameras) > 1:
+                path = target.with_name(f"{target.stem}_{frame.camera}{target.suffix}")
+            write_image(path, frame.image)
+            out.write(f"saved {path}\n")
+
     def repl(self, stdin: IO[str], out: IO[str]) -> int:
-        """Read commands until quit or end of input; the robot is stopped on leaving."""
+        """Read commands until quit or end of input; the robot is stopped and the session
+        closed on leaving."""
         out.write("vtm-bt debug: s=step, c [N]=continue, b NAME[:STATUS]|STATUS=break, "
                   "v FILE=save view, bb=blackboard, q=quit\n")
         try:
@@ -128,5 +153,6 @@ class Debugger:
                 except KeyError as exc:
                     out.write(f"{exc.args[0]}\n")
         finally:
-            self.h.session.halt()
+            self.session.halt()
+            self.session.close()
         return 0

@@ -23,7 +23,7 @@ from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.runner import Session
-from vtm_bt.trace import node_paths
+from vtm_bt.trace import find_node, node_paths
 from vtm_bt.trees.loader import build_tree, load_tree
 from vtm_bt.vision.model import Frame
 from vtm_bt.world.loader import load_world
@@ -168,15 +168,7 @@ class TreeHarness:
 
     def node(self, name_or_path: str) -> py_trees.behaviour.Behaviour:
         """A node by its path ("Navigate/Visual step/Detect") or its unique name."""
-        by_path = {path: uid for uid, path in self._paths.items()}
-        nodes = {n.id: n for n in self.root.iterate()}
-        if name_or_path in by_path:
-            return nodes[by_path[name_or_path]]
-        named = [n for n in nodes.values() if n.name == name_or_path]
-        if len(named) != 1:
-            raise KeyError(f"{len(named)} nodes named {name_or_path!r}; paths: "
-                           f"{sorted(by_path)}")
-        return named[0]
+        return find_node(self.root, name_or_path)
 
     def status(self, name_or_path: str) -> Status:
         return self.node(name_or_path).status

@@ -38,6 +38,23 @@ def node_paths(root: py_trees.behaviour.Behaviour) -> dict[Any, str]:
     return paths
 
 
+def find_node(root: py_trees.behaviour.Behaviour, name_or_path: str
+              ) -> py_trees.behaviour.Behaviour:
+    """A node by its path ("Navigate/Visual step/Detect") or its unique name.
+
+    Raises:
+        KeyError: no node, or several, by that name (listing the paths).
+    """
+    paths = node_paths(root)
+    nodes = list(root.iterate())
+    by_path = [n for n in nodes if paths[n.id] == name_or_path]
+    named = by_path or [n for n in nodes if n.name == name_or_path]
+    if len(named) != 1:
+        raise KeyError(f"{len(named)} nodes named {name_or_path!r}; paths: "
+                       f"{sorted(paths.values())}")
+    return named[0]
+
+
 def summarise(value: Any) -> Any:
     """A JSON-friendly summary of a blackboard value."""
     if value is None or isinstance(value, bool | int | str):

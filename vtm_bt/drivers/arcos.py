@@ -4,7 +4,7 @@
 ``vtm-bt serve pioneer``); ``arcos:///dev/ttyUSB0`` over a serial port (9600 baud, the ARCOS
 default; needs the optional ``pyserial``). It syncs (SYNC0-2), sends OPEN, ENABLE 1 and the
 maximum speeds (SETV, SETRV from the robot spec), then a reader thread parses every SIP
-(resynchronising on garbage, see arcos_codec) and a PULSE goes out every 0.5 s.
+(resynchronising on garbage, see vtm_bt.protocols.arcos) and a PULSE goes out every 0.5 s.
 
 Motion: ``walk`` sends MOVE (mm) and is done when the odometry has covered the distance (within
 3 mm) or the robot reports it stopped after moving (blocked, or a real robot's own position
@@ -46,9 +46,9 @@ from typing import Any, Protocol
 import cv2
 import numpy as np
 
-from vtm_bt.drivers import arcos_codec as codec
 from vtm_bt.errors import DriverError, InputError
 from vtm_bt.geometry import Pose
+from vtm_bt.protocols import arcos as codec
 from vtm_bt.robots import PIONEER, RobotSpec
 from vtm_bt.vision.model import Frame
 

@@ -29,6 +29,15 @@ import numpy as np
 
 from vtm_bt.errors import DriverError, InputError
 from vtm_bt.geometry import Pose
+from vtm_bt.protocols.naoqi import (
+    BUMPER_KEYS,
+    HEAD_JOINTS,
+    K_VGA,
+    K_YUV_COLORSPACE,
+    NAOQI_PORT,
+    SONAR_KEYS,
+    TOP_CAMERA,
+)
 from vtm_bt.robots import NAO, RobotSpec
 from vtm_bt.vision.model import Frame
 
@@ -39,22 +48,7 @@ except ImportError:  # pragma: no cover - depends on the optional extra
 
 log = logging.getLogger(__name__)
 
-NAOQI_PORT = 9559
-HEAD_JOINTS = ["HeadYaw", "HeadPitch"]
-TOP_CAMERA = 0  # ALVideoDevice camera index
-K_VGA = 2  # ALVideoDevice resolution index: 640x480
-K_YUV_COLORSPACE = 0  # ALVideoDevice kYuvColorSpace: the Y (luma) plane only
 CAMERA_FPS = 15
-SONAR_KEYS = {
-    "sonar_left": "Device/SubDeviceList/US/Left/Sensor/Value",
-    "sonar_right": "Device/SubDeviceList/US/Right/Sensor/Value",
-}
-BUMPER_KEYS = [
-    "Device/SubDeviceList/LFoot/Bumper/Left/Sensor/Value",
-    "Device/SubDeviceList/LFoot/Bumper/Right/Sensor/Value",
-    "Device/SubDeviceList/RFoot/Bumper/Left/Sensor/Value",
-    "Device/SubDeviceList/RFoot/Bumper/Right/Sensor/Value",
-]
 SERVICES = ("ALMotion", "ALRobotPosture", "ALVideoDevice", "ALSonar", "ALMemory")
 SUBSCRIBER = "vtm_bt"
 STARTUP_TIMEOUT = 30.0  # seconds: wakeUp and goToPosture on a real robot
@@ -159,7 +153,7 @@ class NaoqiDriver:
 
     def capture(self) -> list[Frame]:
         """One grey 640x480 frame from the top camera, with the head angles read beside it."""
-        angles = self._send("ALMotion", "getAngles", HEAD_JOINTS, True)
+        angles = self._send("ALMotion", "getAngles", list(HEAD_JOINTS), True)
         image = self._send("ALVideoDevice", "getImageRemote", self._camera)
         yaw, pitch = self._head_angles(self._result(angles, "ALMotion.getAngles"))
         reply = self._result(image, "ALVideoDevice.getImageRemote")
@@ -178,13 +172,13 @@ class NaoqiDriver:
             return
         speed = self.robot.head_speed
         duration = max(travel / speed if speed > 0.0 else 0.0, MIN_HEAD_TIME)
-        self._head_move = self._send("ALMotion", "angleInterpolation", HEAD_JOINTS,
+        self._head_move = self._send("ALMotion", "angleInterpolation", list(HEAD_JOINTS),
                                      [[target[0]], [-target[1]]], [[duration], [duration]], True)
         self._head_target = target
 
     def head(self) -> tuple[float, float]:
         """The head's measured (yaw, pitch), radians (ALMotion.getAngles with sensors)."""
-        return self._head_angles(self._call("ALMotion", "getAngles", HEAD_JOINTS, True))
+        return self._head_angles(self._call("ALMotion", "getAngles", list(HEAD_JOINTS), True))
 
     def walk(self, distance: float) -> None:
         """Start walking ``distance`` metres straight ahead (ALMotion.moveTo(d, 0, 0))."""
@@ -229,7 +223,8 @@ class NaoqiDriver:
     def bumped(self) -> bool:
         """True when a foot bumper is pressed now (ALMemory keeps the current state only, so a
         press that ended between two calls is missed)."""
-        return any(float(v) > 0.5 for v in self._call("ALMemory", "getListData", BUMPER_KEYS))
+        values = self._call("ALMemory", "getListData", list(BUMPER_KEYS))
+        return any(float(v) > 0.5 for v in values)
 
     def odometry(self) -> Pose:
         """The robot's world odometry, ALMotion.getRobotPosition(False): metres and radians in
@@ -268,7 +263,7 @@ class NaoqiDriver:
         self._settle_until = 0.0
         commands = [("stopMove", ())]
         if head_moving:
-            commands.append(("killTasksUsingResources", (HEAD_JOINTS,)))
+            commands.append(("killTasksUsingResources", (list(HEAD_JOINTS),)))
         for method, args in commands:
             try:
                 future = getattr(self._services["ALMotion"], method)(*args, _async=True)

@@ -8,7 +8,7 @@ more than 2 s (no PULSE nor any other command) has its robot stopped, as the ARC
 does; a client that disconnects has it stopped too. The robot's cameras are served beside it as
 MJPEG streams (vtm_bt.serve.camera_stream).
 
-Command semantics in the simulator (see vtm_bt.drivers.arcos_codec for the bytes):
+Command semantics in the simulator (see vtm_bt.protocols.arcos for the bytes):
 - ENABLE 1/0 switches the motors; motion commands are ignored while they are off.
 - VEL (mm/s) and RVEL (deg/s) set the two velocity set points, clipped to SETV (mm/s) and SETRV
   (deg/s) and the robot's walk and turn speeds; MOVE (mm), HEAD (absolute odometric heading,
@@ -35,9 +35,9 @@ from collections import Counter
 
 import numpy as np
 
-from vtm_bt.drivers import arcos_codec as codec
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.errors import InputError
+from vtm_bt.protocols import arcos as codec
 from vtm_bt.robots import PIONEER, RangeSensor, RobotSpec
 from vtm_bt.serve.camera_stream import MjpegServer
 from vtm_bt.world.motion import STILL

@@ -25,9 +25,20 @@ from typing import Any
 import cv2
 import numpy as np
 
-from vtm_bt.drivers.naoqi import BUMPER_KEYS, SONAR_KEYS
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.errors import DriverError, InputError
+from vtm_bt.protocols.naoqi import (
+    BUMPER_KEYS,
+    HEAD_CHAIN,
+    HEAD_JOINTS,
+    K_BGR_COLORSPACE,
+    K_RGB_COLORSPACE,
+    K_YUV_COLORSPACE,
+    NAOQI_PORT,
+    POSTURES,
+    RESOLUTIONS,
+    SONAR_KEYS,
+)
 from vtm_bt.robots import NAO
 from vtm_bt.world.spec import WorldSpec
 
@@ -37,11 +48,7 @@ except ImportError:  # pragma: no cover - depends on the optional extra
     qi = None
 
 PERIOD = 0.01  # wall seconds between two advances of the simulator
-RESOLUTIONS = {0: (160, 120), 1: (320, 240), 2: (640, 480), 3: (1280, 960)}  # kQQVGA..k4VGA
-K_YUV, K_RGB, K_BGR = 0, 11, 13  # the colour spaces served: luma only, RGB, BGR
-POSTURES = ("Stand", "StandInit", "StandZero", "Crouch", "Sit", "SitRelax", "LyingBelly",
-            "LyingBack")
-HEAD_CHAIN = ("HeadYaw", "HeadPitch")
+COLOR_SPACES = (K_YUV_COLORSPACE, K_RGB_COLORSPACE, K_BGR_COLORSPACE)  # luma only, RGB, BGR
 
 
 def _service(cls: type) -> type:
@@ -105,11 +112,11 @@ def _joint_names(names: Any) -> list[str]:
     """A joint name, a list of names or the "Head" chain -> head joint names; RuntimeError for
     joints the simulator does not have."""
     listed = [names] if isinstance(names, str) else [str(n) for n in names]
-    joints = [j for n in listed for j in (HEAD_CHAIN if n == "Head" else (n,))]
-    unknown = [j for j in joints if j not in HEAD_CHAIN]
+    joints = [j for n in listed for j in (HEAD_JOINTS if n == HEAD_CHAIN else (n,))]
+    unknown = [j for j in joints if j not in HEAD_JOINTS]
     if unknown:
         raise RuntimeError(f"ALMotion: joint {unknown[0]!r} is not simulated (only "
-                           f"{', '.join(HEAD_CHAIN)})")
+                           f"{', '.join(HEAD_JOINTS)})")
     return joints
 
 
@@ -302,10 +309,10 @@ class ALVideoDevice:
         if not 0 <= int(cameraIndex) < cameras:
             raise RuntimeError(f"ALVideoDevice: camera {cameraIndex} is not simulated "
                                f"(cameras 0..{cameras - 1})")
-        if int(resolution) not in RESOLUTIONS or int(colorSpace) not in (K_YUV, K_RGB, K_BGR):
+        if int(resolution) not in RESOLUTIONS or int(colorSpace) not in COLOR_SPACES:
             raise RuntimeError(f"ALVideoDevice: resolution {resolution} / colour space "
                                f"{colorSpace} not served (resolutions {sorted(RESOLUTIONS)}, "
-                               f"colour spaces {K_YUV}, {K_RGB}, {K_BGR})")
+                               f"colour spaces {', '.join(map(str, COLOR_SPACES))})")
         with self._r.cond:
             handle = f"{name}_{len(self._subscribers)}"
             self._subscribers[handle] = (int(cameraIndex), int(resolution), int(colorSpace))
@@ -328,7 +335,7 @@ class ALVideoDevice:
         image = frame.image
         if image.shape[:2] != (height, width):
             image = cv2.resize(image, (width, height), interpolation=cv2.INTER_AREA)
-        if space != K_YUV:
+        if space != K_YUV_COLORSPACE:
             image = cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)  # grey: RGB and BGR are the same
         mount = self._r.sim.robot.cameras[index]
         half_w = math.atan(mount.width / 2.0 / mount.focal_px)
@@ -389,8 +396,8 @@ class NaoqiServer:
         InputError: for a speed that is not positive.
     """
 
-    def __init__(self, world: WorldSpec, listen: str = "tcp://127.0.0.1:9559", seed: int = 0,
-                 speed: float = 1.0) -> None:
+    def __init__(self, world: WorldSpec, listen: str = f"tcp://127.0.0.1:{NAOQI_PORT}",
+                 seed: int = 0, speed: float = 1.0) -> None:
         if qi is None:
             raise DriverError("serving NAOqi needs the qi package: pip install 'vtm-bt[naoqi]'")
         if not speed > 0.0:

@@ -50,7 +50,7 @@ def texture_image(texture: Texture, width_m: float, height_m: float) -> np.ndarr
     if texture.kind == "plain":
         return np.full((h, w), int(np.clip(texture.shade, 0, 255)), dtype=np.uint8)
     if texture.kind == "procedural":
-        return _procedural(texture.seed, w, h)
+        return procedural_image(texture.seed, w, h)
     raise InputError("texture", None, f"kind plain, procedural or image, not {texture.kind!r}")
 
 
@@ -92,9 +92,30 @@ class _Stream:
         return math.exp(self.uniform(math.log(low), math.log(high)))
 
 
-def _procedural(seed: int, w: int, h: int) -> np.ndarray:
-    """Shapes of decreasing size (big ones first, so small ones stay visible) on a grey
-    background with a soft gradient: blobs and corners at every scale."""
+def procedural_image(seed: int, width: int, height: int) -> np.ndarray:
+    """The seeded procedural texture of ``width`` x ``height`` pixels.
+
+    Shapes of decreasing size (big ones first, so small ones stay visible) on a grey background
+    with a soft gradient: blobs and corners at every scale. Circles, rings, star-like polygons,
+    rotated rectangles, thick lines and glyphs, one per SHAPE_AREA_PX square pixels (at least
+    12), with radii or half-lengths of 1.2-18 % of the short side. The same seed and size give
+    the same image on every run (see the module docstring); ``texture_image`` draws its
+    procedural textures with it.
+
+    Args:
+        seed: seeds every random choice (a non-negative integer).
+        width: image width, pixels (> 0).
+        height: image height, pixels (> 0).
+
+    Returns:
+        (height, width) uint8 image.
+
+    Raises:
+        ValueError: a size that is not positive.
+    """
+    w, h = int(width), int(height)
+    if w <= 0 or h <= 0:
+        raise ValueError(f"texture size must be positive, got {width} x {height} px")
     stream = _Stream(seed)
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
     angle = stream.uniform(0.0, 2.0 * math.pi)

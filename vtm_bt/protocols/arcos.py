@@ -1,7 +1,8 @@
 """ARCOS (P2OS/AROS) packets as bytes: framing, checksum, commands, SIPs and resynchronisation.
 
 Pure functions and small state machines over ``bytes``; no sockets, no serial ports, no clocks.
-The driver (vtm_bt.drivers.arcos) and the served simulator (vtm_bt.serve.arcos_server) share it.
+The driver (vtm_bt.drivers.arcos) and the served simulator (vtm_bt.serve.arcos_server) both
+import it from here (vtm_bt.protocols.arcos); neither imports the other.
 
 A packet is ``0xFA 0xFB``, a byte count (data bytes + the 2 checksum bytes, at most 249), the
 data (first byte: the command number or the packet type), then the checksum, high byte first.
