@@ -21,7 +21,7 @@ be at least 17 for the location ahead to be searched (see test_leaves.py).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -104,13 +104,18 @@ def small_map_file(small_map: TaughtMap, tmp_path_factory: pytest.TempPathFactor
 
 
 @pytest.fixture
-def harness(small_world: WorldSpec) -> HarnessFactory:
+def harness(small_world: WorldSpec) -> Iterator[HarnessFactory]:
     """``harness(tree, world=None, *, taught=None, embodiment_name=None, start=None, seed=0,
-    tick_period=TICK)``: a TreeHarness for a tree dict or file, on the small world by default."""
+    tick_period=TICK)``: a TreeHarness for a tree dict or file, on the small world by default.
+    Every session it made is closed after the test (tree shut down, blackboard released)."""
+    made: list[TreeHarness] = []
 
     def make(tree: Mapping[str, Any] | str | Path, world: WorldSpec | str | Path | None = None,
              **kwargs: Any) -> TreeHarness:
         kwargs.setdefault("tick_period", TICK)
-        return TreeHarness(tree, world if world is not None else small_world, **kwargs)
+        made.append(TreeHarness(tree, world if world is not None else small_world, **kwargs))
+        return made[-1]
 
-    return make
+    yield make
+    for h in made:
+        h.session.close()

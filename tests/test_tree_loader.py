@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import time
 from pathlib import Path
 from typing import Any
 
@@ -323,3 +324,21 @@ def test_shipped_trees_take_the_embodiment_defaults(tree_file: str) -> None:
         leaf = {n.name: n for n in root.iterate()}
         assert leaf["EstimateLocation"].prune is prune, (tree_file, name)
         assert leaf["AtTarget"].confirm == confirm
+
+
+def test_yaml_aliases_are_refused_fast(tmp_path: Path) -> None:
+    laughs = "".join(f"{name}: &{name} [{','.join([f'*{prev}' if prev else 'lol'] * 9)}]\n"
+                     for prev, name in zip([None, *"abcdefgh"], "abcdefghi", strict=True))
+    path = tmp_path / "laughs.yaml"
+    path.write_text("root:\n  Stop: {}\n" + laughs)  # 9**9 strings if the aliases expanded
+    started = time.perf_counter()
+    with pytest.raises(InputError) as caught:
+        load_tree(path, REGISTRIES, embodiment="nao")
+    assert time.perf_counter() - started < 0.5
+    assert str(caught.value).startswith(f"{path}:line 3: a value without an anchor (&a); ")
+    assert "aliases (*name) are not allowed in vtm-bt files" in str(caught.value)
+    alias = tmp_path / "alias.yaml"
+    alias.write_text("root:\n  sequence:\n    children:\n      - Stop: {}\n      - *leaf\n")
+    with pytest.raises(InputError, match=r"alias\.yaml:line 5: a value instead of an alias "
+                                         r"\(\*leaf\)"):
+        load_tree(alias, REGISTRIES, embodiment="nao")

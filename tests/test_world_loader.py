@@ -4,6 +4,7 @@ one InputError naming the file, the line, the key path and what was expected."""
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -148,3 +149,32 @@ def test_shipped_worlds_load(path: Path) -> None:
     assert world.walls and world.paths
     for spec in world.paths.values():
         assert spec.route.shape[0] >= 2
+
+
+#: Nine levels of nine aliases each: 9**9 strings if expanded, about 340 bytes as text.
+BILLION_LAUGHS = "".join(
+    f"{name}: &{name} [{','.join([f'*{prev}' if prev else 'lol'] * 9)}]\n"
+    for prev, name in zip([None, *"abcdefgh"], "abcdefghi", strict=True))
+
+
+def test_aliases_are_refused_fast_with_the_line(tmp_path: Path) -> None:
+    path = tmp_path / "laughs.yaml"
+    path.write_text(HEADER + BILLION_LAUGHS)
+    started = time.perf_counter()
+    with pytest.raises(InputError) as info:
+        load_world(path)
+    assert time.perf_counter() - started < 0.5
+    assert str(info.value).startswith(f"{path}:line 6: a value without an anchor (&a); ")
+    assert "aliases (*name) are not allowed in vtm-bt files" in str(info.value)
+    assert info.value.source == str(path)
+    with pytest.raises(InputError, match=r"^a\.yaml:line 7: a value instead of an alias \(\*p\)"):
+        parse_world(HEADER + "walls:\n  - points: *p\n", "a.yaml")
+
+
+def test_repeated_key_in_a_nested_mapping_names_both_lines() -> None:
+    snippet = ("landmarks:\n  - name: p\n    segment: [[0, 1], [1, 1]]\n    bottom: 0\n"
+               "    top: 1\n    texture: {kind: plain}\n    bottom: 0.5\n")
+    with pytest.raises(InputError) as info:
+        parse_world(HEADER + snippet, "dup.yaml")
+    assert str(info.value) == ("dup.yaml:line 12 (landmarks[0].bottom): the key 'bottom' only "
+                               "once (first on line 9)")

@@ -15,9 +15,8 @@ import pytest
 
 from vtm_bt.geometry import box_corners, box_distance
 from vtm_bt.mapping.field import training_locations
+from vtm_bt.world import loader
 from vtm_bt.world.free_space import clearance
-
-loader = pytest.importorskip("vtm_bt.world.loader")
 
 WORLDS = Path(__file__).resolve().parent.parent / "worlds"
 PATHS = {"u_maze": {"u", "u6", "u11"}, "maze9": {"maze9"}, "elevator": {"elevator"},

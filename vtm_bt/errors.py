@@ -1,8 +1,28 @@
-"""Errors that reach the user as one line (the CLI turns them into exit code 2)."""
+"""Errors that reach the user as one line (the CLI turns them into exit code 2).
+
+The lowest module of vtm-bt: it imports nothing from the package, so every module can use it.
+"""
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
 from pathlib import Path
+
+
+def did_you_mean(word: str, candidates: Iterable[str]) -> str:
+    """A hint for a misspelt name: `` (did you mean 'X'?)`` for the closest candidate, or ``""``.
+
+    Args:
+        word: what was given.
+        candidates: the names that would have been accepted.
+
+    Returns:
+        The hint, with a leading space, ready to append to a message; empty when no candidate
+        is close enough (difflib's default cut-off, 0.6).
+    """
+    close = difflib.get_close_matches(str(word), [str(c) for c in candidates], n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
 
 
 class VtmError(Exception):

@@ -30,7 +30,7 @@ from typing import Any
 import py_trees
 from py_trees.ports import CONST_PREFIX, DOT_REPLACEMENT, PortsMixin
 
-from vtm_bt.errors import InputError
+from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees import params
 from vtm_bt.trees.spec import BUILTIN_KINDS, LEAF, SUBTREE, NodeSpec, TreeSpec
 from vtm_bt.trees.xml_format import CONTROLS, parse_xml_text
@@ -153,7 +153,7 @@ def _choose_embodiment(spec: TreeSpec, registries: Mapping[str, Registry],
                          f"--embodiment), one of {', '.join(known)}")
     if chosen not in registries:
         raise InputError(origin, None, f"an embodiment among {', '.join(known)}, got "
-                         f"'{chosen}'" + params.did_you_mean(chosen, known))
+                         f"'{chosen}'" + did_you_mean(chosen, known))
     return chosen
 
 
@@ -223,7 +223,7 @@ class _Builder:
             if wanted not in by_name:
                 raise InputError(node.source, node.place_of("selected"), "names of children "
                                  f"in 'selected:', got '{wanted}'"
-                                 + params.did_you_mean(wanted, list(by_name)))
+                                 + did_you_mean(wanted, list(by_name)))
             chosen.append(by_name[wanted])
         if len(by_name) != len(children):
             raise InputError(node.source, node.where, "children with distinct names for "
@@ -267,7 +267,7 @@ class _Builder:
         if node.leaf in self.registry:
             return self.registry[node.leaf]
         builtin = list(CONTROLS) if node.params_are_text else list(BUILTIN_KINDS)
-        hint = params.did_you_mean(node.leaf, [*self.registry, *builtin])
+        hint = did_you_mean(node.leaf, [*self.registry, *builtin])
         if node.leaf[:1].islower() and not node.params_are_text:
             raise InputError(node.source, node.where, f"a composite or decorator among "
                              f"{', '.join(BUILTIN_KINDS)}, got unknown '{node.leaf}'{hint}")
@@ -302,7 +302,7 @@ class _Builder:
                 listed = ", ".join(known) if known else "no parameters"
                 raise InputError(node.source, node.place_of(key), f"a parameter of leaf "
                                  f"'{node.leaf}' ({listed}), got '{key}'"
-                                 + params.did_you_mean(key, known))
+                                 + did_you_mean(key, known))
         missing = sorted(accepted.required - set(kwargs))
         if missing:
             hint = params.describe(accepted.hints[missing[0]])

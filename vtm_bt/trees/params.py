@@ -14,7 +14,6 @@ like YAML values.
 
 from __future__ import annotations
 
-import difflib
 import enum
 import functools
 import importlib
@@ -29,18 +28,14 @@ from typing import Any
 import py_trees
 from py_trees.ports_utils import convert_str_to_type
 
+from vtm_bt.errors import did_you_mean
+
 #: Constructor parameters the loader itself fills in; a tree file cannot set them.
 RESERVED = frozenset({"self", "name", "behaviour_class_name"})
 
 
 class TypeMismatch(ValueError):
     """A value does not fit an annotation; the message says what was expected."""
-
-
-def did_you_mean(word: str, candidates: Sequence[str]) -> str:
-    """Return `` (did you mean 'X'?)`` for the nearest candidate, or an empty string."""
-    close = difflib.get_close_matches(word, list(candidates), n=1)
-    return f" (did you mean '{close[0]}'?)" if close else ""
 
 
 @dataclass(frozen=True)

@@ -32,8 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from xml.parsers import expat
 
-from vtm_bt.errors import InputError
-from vtm_bt.trees import params
+from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees.spec import LEAF, NodeSpec, TreeSpec
 
 #: BT.CPP control tag -> (kind, fixed options, {attribute: option}).
@@ -132,7 +131,7 @@ def parse_xml_text(text: str, source: str) -> TreeSpec:
         main = next(iter(trees))
     if main not in trees:
         raise InputError(source, f"line {root.line}", "main_tree_to_execute naming a "
-                         f"BehaviorTree ID, got '{main}'" + params.did_you_mean(main, list(trees)))
+                         f"BehaviorTree ID, got '{main}'" + did_you_mean(main, list(trees)))
     spec = _convert(trees[main].children[0], trees, source, (main,))
     return TreeSpec(name=main, embodiment=root.attrib.get("embodiment"), blackboard={},
                     root=spec, source=source)
@@ -154,7 +153,7 @@ def _convert(elem: XmlNode, trees: dict[str, XmlNode], source: str,
             allowed = ("name", *attributes)
             raise InputError(source, where, f"an attribute of <{elem.tag}> among "
                              f"{', '.join(allowed)}, got '{attr}'"
-                             + params.did_you_mean(attr, allowed))
+                             + did_you_mean(attr, allowed))
         options[attributes[attr]] = _number(elem, attr, text, source)
     if kind in COMPOSITE_KINDS:
         if not elem.children:
@@ -220,7 +219,7 @@ def _subtree(elem: XmlNode, trees: dict[str, XmlNode], source: str,
                          f"not supported), got '{extra[0]}'")
     if tree_id not in trees:
         raise InputError(source, where, "a BehaviorTree ID for <SubTree>, got "
-                         f"'{tree_id}'" + params.did_you_mean(tree_id, list(trees)))
+                         f"'{tree_id}'" + did_you_mean(tree_id, list(trees)))
     if tree_id in chain:
         raise InputError(source, where, "subtrees without a cycle, got "
                          + " -> ".join((*chain, tree_id)))
@@ -238,7 +237,7 @@ def _leaf(elem: XmlNode, source: str) -> NodeSpec:
         leaf = attrib.pop("ID")
     if elem.children:
         raise InputError(source, where, f"no child nodes in leaf <{elem.tag}> (or a control "
-                         f"node among {', '.join(CONTROLS)})" + params.did_you_mean(leaf, CONTROLS))
+                         f"node among {', '.join(CONTROLS)})" + did_you_mean(leaf, CONTROLS))
     name = attrib.pop("name", None)
     return NodeSpec(kind=LEAF, source=source, where=where, name=name, leaf=leaf, params=attrib,
                     params_are_text=True)

@@ -1,9 +1,9 @@
 """YAML tree files (FORMATS.md "Tree file") -> :class:`~vtm_bt.trees.spec.TreeSpec`.
 
-The text is read with ``yaml.compose`` so every mapping, key and list item keeps its line; values
-are built by PyYAML's safe constructor. The same reader accepts a plain dict (the test harness'
-input), where places are key paths such as ``root.selector.children[1]`` instead of lines.
-Duplicate keys, which PyYAML would silently merge, are errors.
+The text is read by :func:`vtm_bt.yaml_source.load`, so every mapping, key and list item keeps its
+line (and repeated keys, anchors and aliases are refused there). The same reader accepts a plain
+dict (the test harness' input), where places are key paths such as ``root.selector.children[1]``
+instead of lines.
 """
 
 from __future__ import annotations
@@ -11,9 +11,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-import yaml
-
-from vtm_bt.errors import InputError
+from vtm_bt import yaml_source
+from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees import params
 from vtm_bt.trees.spec import (
     BUILTIN_KINDS,
@@ -30,43 +29,6 @@ TOP_KEYS = ("name", "embodiment", "blackboard", "root")
 NODE_HINT = "a node: a one-key mapping such as 'sequence: {children: [...]}' or 'LeafName: {...}'"
 
 
-class _Map(dict):
-    """A mapping read from YAML that remembers its line and the line of each key."""
-
-    line: int
-    key_lines: dict[Any, int]
-
-
-class _List(list):
-    """A list read from YAML that remembers its line and the line of each item."""
-
-    line: int
-    item_lines: list[int]
-
-
-def _located(node: yaml.Node, constructor: yaml.constructor.SafeConstructor, source: str) -> Any:
-    line = node.start_mark.line + 1
-    if isinstance(node, yaml.MappingNode):
-        mapping = _Map()
-        mapping.line, mapping.key_lines = line, {}
-        for key_node, value_node in node.value:
-            key = constructor.construct_object(key_node, deep=True)
-            key_line = key_node.start_mark.line + 1
-            if key in mapping:
-                raise InputError(
-                    source, f"line {key_line}", f"each key once, '{key}' is repeated "
-                    f"(first on line {mapping.key_lines[key]})"
-                )
-            mapping[key] = _located(value_node, constructor, source)
-            mapping.key_lines[key] = key_line
-        return mapping
-    if isinstance(node, yaml.SequenceNode):
-        items = _List(_located(item, constructor, source) for item in node.value)
-        items.line, items.item_lines = line, [item.start_mark.line + 1 for item in node.value]
-        return items
-    return constructor.construct_object(node, deep=True)
-
-
 def parse_yaml_text(text: str, source: str, default_name: str = "tree") -> TreeSpec:
     """Read a YAML tree file's text.
 
@@ -78,34 +40,22 @@ def parse_yaml_text(text: str, source: str, default_name: str = "tree") -> TreeS
     Raises:
         InputError: bad YAML or a bad tree (see :func:`parse_document`).
     """
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark or error.context_mark
-        where = f"line {mark.line + 1}" if mark else None
-        context = ""
-        if error.context and error.context_mark:
-            context = f", {error.context} from line {error.context_mark.line + 1}"
-        raise InputError(source, where, f"valid YAML ({error.problem or error}{context})"
-                         ) from error
-    except yaml.YAMLError as error:
-        raise InputError(source, None, f"valid YAML ({error})") from error
-    if node is None:
+    doc = yaml_source.load(text, source)
+    if doc is None:
         raise InputError(source, None, "a tree: a mapping with a 'root:' node")
-    return parse_document(_located(node, yaml.SafeLoader(""), source), source, default_name)
+    return parse_document(doc, source, default_name)
 
 
 def _place(container: Any, key: Any, path: str) -> str:
     """Return ``"line N"`` for an item of a located container, else the key path."""
-    if isinstance(container, _Map) and key in container.key_lines:
-        return f"line {container.key_lines[key]}"
-    if isinstance(container, _List) and isinstance(key, int):
-        return f"line {container.item_lines[key]}"
-    return path
+    line = yaml_source.line_of(container, key)
+    return f"line {line}" if line is not None else path
 
 
 def _own_place(value: Any, path: str) -> str:
-    return f"line {value.line}" if isinstance(value, _Map | _List) else path
+    """Return ``"line N"`` where a located mapping or list starts, else the key path."""
+    line = yaml_source.own_line(value)
+    return f"line {line}" if line is not None else path
 
 
 def parse_document(doc: Any, source: str, default_name: str = "tree") -> TreeSpec:
@@ -126,7 +76,7 @@ def parse_document(doc: Any, source: str, default_name: str = "tree") -> TreeSpe
             raise InputError(
                 source, _place(doc, key, str(key)),
                 f"a top-level key among {', '.join(TOP_KEYS)}, got '{key}'"
-                + params.did_you_mean(str(key), TOP_KEYS),
+                + did_you_mean(str(key), TOP_KEYS),
             )
     if "root" not in doc:
         raise InputError(source, _own_place(doc, ""), "a 'root:' node")
@@ -207,7 +157,7 @@ def _parse_parent(key: str, kind: Kind, body: Any, source: str, where: str, path
         place = _place(body, opt, f"{path}.{opt}")
         if opt not in allowed:
             raise InputError(source, place, f"an option of {key} among {', '.join(allowed)}, "
-                             f"got '{opt}'" + params.did_you_mean(str(opt), allowed))
+                             f"got '{opt}'" + did_you_mean(str(opt), allowed))
         if opt in kind.options:
             options[opt] = check_option(key, opt, val, kind.options[opt], source, place)
             places[opt] = place
@@ -239,7 +189,7 @@ def check_option(kind: str, opt: str, value: Any, hint: Any, source: str, place:
         return params.coerce(value, hint)
     except params.TypeMismatch as error:
         choices = getattr(hint, "__args__", ()) if isinstance(value, str) else ()
-        hint_text = params.did_you_mean(value, [c for c in choices if isinstance(c, str)])
+        hint_text = did_you_mean(value, [c for c in choices if isinstance(c, str)])
         raise InputError(source, place, f"expected {error} for '{opt}' of {kind}, got "
                          f"{params.type_name(value)} {value!r}{hint_text}") from error
 
@@ -250,7 +200,7 @@ def _parse_subtree(body: Any, source: str, where: str, path: str) -> NodeSpec:
         if opt not in ("file", "name"):
             raise InputError(source, _place(body, opt, f"{path}.{opt}"),
                              f"'file:' or 'name:' under subtree, got '{opt}'"
-                             + params.did_you_mean(str(opt), ("file", "name")))
+                             + did_you_mean(str(opt), ("file", "name")))
     file = body.get("file")
     if not isinstance(file, str) or not file:
         raise InputError(source, _place(body, "file", where),

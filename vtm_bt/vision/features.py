@@ -13,7 +13,6 @@ Keypoints are (x, y) with the origin at the top-left corner, x right, y down.
 
 from __future__ import annotations
 
-import difflib
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from typing import Any, ClassVar
@@ -21,7 +20,7 @@ from typing import Any, ClassVar
 import cv2
 import numpy as np
 
-from vtm_bt.errors import VtmError
+from vtm_bt.errors import VtmError, did_you_mean
 from vtm_bt.vision.model import FeatureConfig
 
 Param = float | int | bool | str
@@ -175,10 +174,8 @@ def make_backend(name: str, **params: Param) -> FeatureBackend:
     """
     key = name.strip().lower()
     if key not in _CLASSES:
-        close = difflib.get_close_matches(key, BACKENDS, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise VtmError(f"unknown feature backend {name!r}{hint}; expected one of: "
-                       f"{', '.join(BACKENDS)}")
+        raise VtmError(f"unknown feature backend {name!r}{did_you_mean(key, BACKENDS)}; "
+                       f"expected one of: {', '.join(BACKENDS)}")
     return _CLASSES[key](**params)
 
 
