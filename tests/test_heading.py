@@ -8,7 +8,7 @@ import pytest
 
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.arrival import distance_to_go, goal_point
-from vtm_bt.localisation.heading import fixed_step_turn, heading_correction
+from vtm_bt.localisation.heading import fixed_step_turn, heading_correction, turn_for
 from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 
@@ -105,3 +105,14 @@ def test_goal_is_the_target_centroid_and_distance_to_go_runs_along_the_heading()
 def test_goal_needs_targets() -> None:
     with pytest.raises(ValueError, match="no target"):
         goal_point([])
+
+
+def test_turn_for_each_embodiment() -> None:
+    five = math.radians(5.0)
+    # the Nao: the whole correction, clipped to +-max_turn
+    assert turn_for(0.5) == 0.5 and turn_for(-2.0) == -math.pi / 2
+    assert turn_for(1.2, max_turn=1.0) == 1.0
+    # the Pioneer: a fixed 5 degrees toward it, nothing inside the +-5 degree dead band
+    assert turn_for(0.3, step=five, dead_band=five) == five
+    assert turn_for(-0.3, step=five, dead_band=five) == -five
+    assert turn_for(math.radians(4.0), step=five, dead_band=five) == 0.0

@@ -16,7 +16,8 @@ Command semantics in the simulator (see vtm_bt.protocols.arcos for the bytes):
   zero the set points; STOP stops everything; SONAR 0/1 switches the sonar readings off / on.
 - The SIP pose is the simulator's odometry (dead reckoning of the commanded motion, world frame,
   so it starts at the world's start pose), its velocities the body's true ones; the stall word
-  has both wheel-stall bits set (0x0101) when the body touched something since the last SIP.
+  has both wheel-stall bits set (0x0101) when the simulator's ``bumped()`` says the body hit
+  something or was driven into it since the last SIP (resting against a wall is no stall).
 - Sonars: 8 front sonars, numbered 0 (leftmost) to 7 (rightmost), that split the robot's
   range sensors (for the Pioneer the two halves of the range finder's 57-degree fan, left one
   first) into 4 equal sub-fans each; a reading is the nearest hit in mm (max 5000: none).
