@@ -1,4 +1,4 @@
-"""The ``vtm-bt`` command line (FORMATS.md "Command line").
+"""The ``vtm-bt`` command line (docs/cli.md).
 
 Exit codes: 0 success (for ``run``: the target was reached), 1 a run that did not reach the
 target, 2 bad input (one line on stderr naming the file, the place and what was expected).
@@ -14,14 +14,13 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from vtm_bt import __version__, shipped
 from vtm_bt.errors import InputError, VtmError
 from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
 from vtm_bt.jobs import lookup, run_tree, teach_map
 
-SHIPPED = Path(__file__).resolve().parent.parent
-"""The checkout holding worlds/ and trees/ (the package is installed in place, pip -e)."""
 
 
 def parse_floats(text: str, n: tuple[int, ...], what: str, option: str) -> list[float]:
@@ -174,8 +173,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    world = SHIPPED / "worlds" / "lounge.yaml"
-    tree = SHIPPED / "trees" / "nao_navigate.yaml"
+    world = shipped.resolve("worlds", "lounge", "demo")
+    tree = shipped.resolve("trees", "nao_navigate", "demo")
     map_file = out / "lounge_nao.vtm"
     print(f"teaching {world.name} with the Nao ...", flush=True)
     teach_map(world, None, "nao", args.features, map_file, seed=args.seed)
@@ -190,88 +189,130 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 # -- parser -----------------------------------------------------------------------------------
 
+WORLD_HELP = "a world file, or a shipped world's name: " + ", ".join(shipped.names("worlds"))
+TREE_HELP = "a tree file (.yaml or BehaviorTree.CPP .xml), or a shipped tree's name: " + \
+    ", ".join(shipped.names("trees"))
+EMBODIMENT_HELP = "nao or pioneer: binds the tree's leaves and picks the robot"
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="vtm-bt", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = p.add_subparsers(dest="verb", required=True)
 
     t = sub.add_parser("teach", help="teach a world's path with the simulated robot")
-    t.add_argument("world")
-    t.add_argument("--path")
-    t.add_argument("--embodiment", default="nao")
-    t.add_argument("--features", default="orb", help="NAME or NAME:KEY=VALUE,... (default orb)")
-    t.add_argument("--seed", type=int, default=0)
-    t.add_argument("-o", "--output", required=True)
+    t.add_argument("world", help=WORLD_HELP)
+    t.add_argument("--path", help="the path to teach (default: the world's only path)")
+    t.add_argument("--embodiment", default="nao", help=EMBODIMENT_HELP + " (default nao)")
+    t.add_argument("--features", default="orb",
+                   help="feature backend NAME or NAME:KEY=VALUE,... (orb, sift, kaze, surf; "
+                        "default orb)")
+    t.add_argument("--seed", type=int, default=0, help="seeds the walk's noise (default 0)")
+    t.add_argument("-o", "--output", required=True, help="the map file to write (.vtm)")
     t.set_defaults(func=cmd_teach)
 
     r = sub.add_parser("run", help="run a tree file against a world or a robot")
-    r.add_argument("tree")
+    r.add_argument("tree", help=TREE_HELP)
     src = r.add_mutually_exclusive_group(required=True)
-    src.add_argument("--world")
-    src.add_argument("--driver")
-    r.add_argument("--map", required=True)
-    r.add_argument("--embodiment")
-    r.add_argument("--start")
-    r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--max-steps", type=int, help="default: three times the route's steps")
-    r.add_argument("--report")
-    r.add_argument("--plot")
-    r.add_argument("--trace")
-    r.add_argument("--display", action="store_true")
-    r.add_argument("--camera", action="append", help="a Pioneer camera (OpenCV capture source)")
+    src.add_argument("--world", help="simulate this world: " + WORLD_HELP)
+    src.add_argument("--driver", help="drive a robot: naoqi://HOST[:PORT][?settle=SECONDS], "
+                     "arcos://HOST:PORT or arcos:///dev/SERIAL, or sim:WORLD")
+    r.add_argument("--map", required=True, help="the taught map file (.vtm)")
+    r.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
+    r.add_argument("--start", metavar="X,Y,DEG",
+                   help="start pose in the world: metres, metres, degrees counter-clockwise "
+                        "from +x (default: the world's start)")
+    r.add_argument("--seed", type=int, default=0,
+                   help="seeds the simulated motion and camera noise (default 0)")
+    r.add_argument("--max-steps", type=int,
+                   help="visual steps before giving up (default: three times the route's)")
+    r.add_argument("--report", metavar="FILE", help="write the run report (JSON)")
+    r.add_argument("--plot", metavar="FILE",
+                   help="draw the run over the world's top view (PNG; needs --world)")
+    r.add_argument("--trace", metavar="FILE", help="write one JSON record per tick (JSON lines)")
+    r.add_argument("--display", action="store_true", help="print the tree after every tick")
+    r.add_argument("--camera", action="append", metavar="SOURCE",
+                   help="a Pioneer camera as an OpenCV capture source (device index, file or "
+                        "URL); once per camera, left first")
     r.set_defaults(func=cmd_run)
 
     sv = sub.add_parser("serve", help="serve the simulator as a robot (NAOqi or ARCOS)")
-    sv.add_argument("robot", choices=["nao", "pioneer"])
-    sv.add_argument("world")
-    sv.add_argument("--listen")
-    sv.add_argument("--seed", type=int, default=0)
+    sv.add_argument("robot", choices=["nao", "pioneer"], help="which robot to serve")
+    sv.add_argument("world", help=WORLD_HELP)
+    sv.add_argument("--listen", metavar="ADDRESS",
+                    help="nao: tcp://HOST:PORT (default tcp://127.0.0.1:9559); pioneer: "
+                         "HOST:PORT (default 127.0.0.1:8101)")
+    sv.add_argument("--seed", type=int, default=0, help="seeds the simulator (default 0)")
     sv.add_argument("--speed", type=float, default=1.0,
-                    help="simulated seconds per wall second")
+                    help="simulated seconds per wall second (default 1)")
     sv.set_defaults(func=cmd_serve)
 
     d = sub.add_parser("debug", help="step a tree tick by tick in the terminal")
-    d.add_argument("tree")
-    d.add_argument("--world", required=True)
-    d.add_argument("--map", required=True)
-    d.add_argument("--embodiment")
-    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("tree", help=TREE_HELP)
+    d.add_argument("--world", required=True, help=WORLD_HELP)
+    d.add_argument("--map", required=True, help="the taught map file (.vtm)")
+    d.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
+    d.add_argument("--seed", type=int, default=0, help="seeds the simulator (default 0)")
     d.set_defaults(func=cmd_debug)
 
     m = sub.add_parser("map", help="map files").add_subparsers(dest="map_verb", required=True)
     mi = m.add_parser("info", help="what a map holds")
-    mi.add_argument("map")
-    mi.add_argument("--json", action="store_true")
+    mi.add_argument("map", help="a map file (.vtm)")
+    mi.add_argument("--json", action="store_true", help="print JSON instead of a table")
     mi.set_defaults(func=cmd_map_info)
 
     w = sub.add_parser("world", help="world files").add_subparsers(dest="world_verb",
                                                                   required=True)
     ws = w.add_parser("show", help="top view of a world")
-    ws.add_argument("world")
-    ws.add_argument("--path")
-    ws.add_argument("-o", "--output", default="top.png")
+    ws.add_argument("world", help=WORLD_HELP)
+    ws.add_argument("--path", help="draw this path's field (default: every path)")
+    ws.add_argument("-o", "--output", default="top.png", help="image to write (default top.png)")
     ws.set_defaults(func=cmd_world_show)
     wv = w.add_parser("view", help="what a robot camera sees from a pose")
-    wv.add_argument("world")
-    wv.add_argument("--pose", required=True)
-    wv.add_argument("--head", default="0,0")
-    wv.add_argument("--embodiment", default="nao")
-    wv.add_argument("--camera")
-    wv.add_argument("-o", "--output", default="view.png")
+    wv.add_argument("world", help=WORLD_HELP)
+    wv.add_argument("--pose", required=True, metavar="X,Y,DEG",
+                    help="robot pose: metres, metres, degrees counter-clockwise from +x")
+    wv.add_argument("--head", default="0,0", metavar="YAW,PITCH",
+                    help="head angles in degrees, yaw left and pitch up positive (default 0,0)")
+    wv.add_argument("--embodiment", default="nao", help=EMBODIMENT_HELP + " (default nao)")
+    wv.add_argument("--camera", help="one camera by name (default: every camera)")
+    wv.add_argument("-o", "--output", default="view.png",
+                    help="image to write; with several cameras NAME is added (default view.png)")
     wv.set_defaults(func=cmd_world_view)
 
     add_experiment_parser(sub)
 
-    dm = sub.add_parser("demo", help="teach the lounge with the Nao and run it")
-    dm.add_argument("-o", "--output", default="vtm-bt-demo")
-    dm.add_argument("--features", default="orb")
-    dm.add_argument("--seed", type=int, default=1)
+    dm = sub.add_parser("demo", help="teach the lounge with the Nao and run it",
+                        description="Teach the shipped lounge with the simulated Nao, run the "
+                        "shipped nao_navigate tree on it, print the result line and write the "
+                        "picture of the run.")
+    dm.add_argument("-o", "--output", default="vtm-bt-demo",
+                    help="folder for the map, report, trace and picture (default vtm-bt-demo)")
+    dm.add_argument("--features", default="orb", help="feature backend (default orb)")
+    dm.add_argument("--seed", type=int, default=1, help="seeds the simulator (default 1)")
     dm.set_defaults(func=cmd_demo)
     return p
+
+
+SHIPPED_ARGUMENTS = {"world": "worlds", "tree": "trees"}
+"""Arguments that take a file or a shipped name."""
+
+
+def resolve_shipped(args: argparse.Namespace) -> None:
+    """Replace world and tree names by the shipped files (paths are kept)."""
+    for attr, kind in SHIPPED_ARGUMENTS.items():
+        value = getattr(args, attr, None)
+        if isinstance(value, str):
+            setattr(args, attr, shipped.resolve(kind, value, attr))
+    driver = getattr(args, "driver", None)
+    if isinstance(driver, str) and driver.startswith("sim:"):
+        args.driver = "sim:" + str(shipped.resolve("worlds", driver[len("sim:"):], "--driver"))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        resolve_shipped(args)
         return args.func(args)
     except VtmError as exc:
         print(f"vtm-bt: error: {exc}", file=sys.stderr)
