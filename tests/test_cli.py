@@ -1,4 +1,4 @@
-"""The command line (FORMATS.md "Command line"): exit codes, one-line errors, written files."""
+"""The command line (docs/cli.md): exit codes, one-line errors, written files."""
 
 from __future__ import annotations
 

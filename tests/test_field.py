@@ -107,7 +107,7 @@ def route_distance(route: np.ndarray, p: np.ndarray) -> float:
 
 
 def test_off_route_locations_steer_back_to_the_route():
-    # DESIGN.md: headings parallel to the route give no pull back; every off-route location
+    # headings parallel to the route give no pull back; every off-route location
     # outside the target must head closer to the route.
     path = make_path([[0, 0], [3, 0], [3, 3]], target=(3, 3), radius=0.4,
                      field=FieldSpec(0.3, 0.6, 0.6))

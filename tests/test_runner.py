@@ -1,5 +1,5 @@
 """The runner (Session): budgets, arrival, the robot stopped on interrupts and faults, the
-per-tick trace (FORMATS.md ``--trace``), and the whole Nao navigation tree on the small map."""
+per-tick trace (docs/reports.md), and the whole Nao navigation tree on the small map."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The run report (FORMATS.md ``--report``) and the result line printed after a run."""
+"""The run report (docs/reports.md) and the result line printed after a run."""
 
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ def build_report(outcome: Outcome, driver: Driver, path: PathSpec | None, taught
                  start: Pose, *, embodiment: str, tree: str | Path, world: str | Path,
                  map_file: str | Path, seed: int, sim_time: float,
                  wall_time: float) -> dict[str, Any]:
-    """Everything FORMATS.md asks of a report. ``reached`` needs the tree to have stopped and,
+    """Everything a report holds (docs/reports.md). ``reached`` needs the tree to have stopped and,
     where the true pose is known (simulator), that pose inside the target circle; elsewhere
     distances are from odometry."""
     final = driver.true_pose() if isinstance(driver, GroundTruth) else driver.odometry()

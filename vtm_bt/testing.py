@@ -112,7 +112,7 @@ class TreeHarness:
     """Build a tree against a simulated world and tick it from a test.
 
     Args:
-        tree: a tree file, or a dict in the tree-file layout (FORMATS.md).
+        tree: a tree file, or a dict in the tree-file layout (docs/trees.md).
         world: a world file or a WorldSpec.
         taught: a TaughtMap or a map file, for trees with visual leaves (None otherwise).
         embodiment: overrides the tree's embodiment.

@@ -1,4 +1,4 @@
-"""Per-tick trace of a running tree: an observer, never inside a leaf (STYLE.md).
+"""Per-tick trace of a running tree: an observer, never inside a leaf.
 
 Each record holds the tick number, driver time, true and odometry poses, the status of every
 node that ran (by path, e.g. ``Navigate/Visual step/Detect``) and the blackboard keys written

@@ -1,4 +1,4 @@
-# A small valid world using every key of FORMATS.md "World file" (tests/test_world_loader.py).
+# A small valid world using every key of docs/worlds.md (tests/test_world_loader.py).
 world:
   name: test-room
   size: [6.0, 4.0]

@@ -1,4 +1,4 @@
-"""Driver URLs (FORMATS.md): ``sim:WORLD``, ``naoqi://HOST:PORT``, ``arcos://HOST:PORT`` and
+"""Driver URLs (docs/cli.md): ``sim:WORLD``, ``naoqi://HOST:PORT``, ``arcos://HOST:PORT`` and
 ``arcos:///dev/ttyUSB0``; a Pioneer's cameras are OpenCV capture sources."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Embodiment profiles: which class each tree leaf name binds to, with what default parameters.
 
 A tree file names leaves (``LookAround``, ``StepForward``...); the embodiment binds them, so
-``--embodiment`` runs one tree on either robot (DESIGN.md "Embodiments", thesis 3.3.2):
+``--embodiment`` runs one tree on either robot (docs/extending.md, thesis 3.3.2):
 
 - Nao: a 10-view head scan (yaw -60..60 in 30-degree steps x pitch +-10), the full heading
   correction, 25 cm steps, front sonars (evade within 0.4 m), 45-degree exploring turns.

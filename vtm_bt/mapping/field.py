@@ -1,7 +1,7 @@
 """Training locations of a path: the vector field leading along a route to its target.
 
 A path's training locations are either given explicitly (``PathSpec.locations``) or laid out as
-a vector field (``PathSpec.field``, FORMATS.md ``field: {spacing, width, lookahead}``):
+a vector field (``PathSpec.field``, docs/worlds.md ``field: {spacing, width, lookahead}``):
 
 - rows: every ``spacing`` metres of arc length along the route polyline (0, s, 2 s, ... and the
   route's end too when the last sample falls more than s/2 short of it), and at lateral offsets
@@ -17,7 +17,7 @@ a vector field (``PathSpec.field``, FORMATS.md ``field: {spacing, width, lookahe
 
 Headings: a location outside the target circle faces the point ``lookahead`` metres further along
 the route than its own projection on the route (clipped to the route's end), so locations off
-the route steer back to it (DESIGN.md: parallel headings give no pull back). A location inside
+the route steer back to it (parallel headings would give no pull back). A location inside
 the target circle faces along the route's final direction: that is how the robot faces when it
 arrives, so what it sees there matches what was stored; and such a location is a target anyway.
 

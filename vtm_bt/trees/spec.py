@@ -5,12 +5,12 @@ YAML (``yaml_format``) and BehaviorTree.CPP XML (``xml_format``) files become th
 node remembers the file and the place (``"line 12"``, or a key path for dict input) it came from,
 so that errors found while building still name the file and the line.
 
-Node kinds and their options (the YAML names of FORMATS.md):
+Node kinds and their options (the YAML names; docs/trees.md):
 
 - composites ``sequence``, ``selector`` {memory: bool = false}; ``parallel`` {policy:
   success_on_all | success_on_one | success_on_selected = success_on_all, selected: [child
   names], synchronise: bool}. ``memory: false`` is reactive (every tick starts again from the
-  first child) for both sequence and selector; FORMATS.md gives no other default.
+  first child) for both sequence and selector.
 - decorators (one child) ``inverter``, ``retry`` {times}, ``timeout`` {seconds}, ``repeat``
   {times; -1 forever}, ``oneshot`` {policy: on_successful_completion (default) | on_completion},
   ``failure_is_success``, ``success_is_failure``.

@@ -1,4 +1,4 @@
-"""YAML tree files (FORMATS.md "Tree file") -> :class:`~vtm_bt.trees.spec.TreeSpec`.
+"""YAML tree files (docs/trees.md) -> :class:`~vtm_bt.trees.spec.TreeSpec`.
 
 The text is read by :func:`vtm_bt.yaml_source.load`, so every mapping, key and list item keeps its
 line (and repeated keys, anchors and aliases are refused there). The same reader accepts a plain

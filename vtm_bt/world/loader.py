@@ -1,4 +1,4 @@
-"""World files (YAML, FORMATS.md "World file") -> a validated WorldSpec.
+"""World files (YAML, docs/worlds.md) -> a validated WorldSpec.
 
 The file is read by :func:`vtm_bt.yaml_source.load` into mappings and lists that remember their
 lines, so every error names the line and the key path of the offending value

@@ -1,4 +1,4 @@
-"""Plain dataclasses describing a world file after validation (FORMATS.md, "World file").
+"""Plain dataclasses describing a world file after validation (docs/worlds.md).
 
 Everything is in metres and radians (the loader converts the file's degrees). Nothing here
 knows about pymunk or rendering; the physics, the camera and the top view all read these.
@@ -91,7 +91,7 @@ class Circle:
 
 @dataclass(frozen=True)
 class FieldSpec:
-    """Training locations as a vector field along a route (FORMATS.md ``field``), metres."""
+    """Training locations as a vector field along a route (docs/worlds.md ``field``), metres."""
 
     spacing: float
     width: float

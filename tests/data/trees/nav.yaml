@@ -1,4 +1,4 @@
-# The FORMATS.md example, with a subtree, a retry and a timeout (tests/test_tree_loader.py).
+# The docs/trees.md example, with a subtree, a retry and a timeout (tests/test_tree_loader.py).
 name: nav
 embodiment: nao
 blackboard:
