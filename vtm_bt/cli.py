@@ -22,7 +22,6 @@ from vtm_bt.images import write_image
 from vtm_bt.jobs import lookup, run_tree, teach_map
 
 
-
 def parse_floats(text: str, n: tuple[int, ...], what: str, option: str) -> list[float]:
     """Comma-separated numbers, e.g. "1.0,2.0,90"; InputError naming the option otherwise."""
     try:
