@@ -1,9 +1,11 @@
-"""Experiment framework: world changes, start sampling, the job runner, and a
-``--quick`` smoke test of every ``vtm-bt experiment`` into tmp_path."""
+"""Experiment framework: world changes, start sampling, the job runner and its progress bar,
+and a ``--quick`` smoke test of every ``vtm-bt experiment`` into tmp_path (its figure redrawn
+by ``vtm-bt experiment replot``)."""
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import math
 
@@ -16,6 +18,7 @@ from vtm_bt.experiments.navigation import BASELINES, kidnap_pose, running_limits
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.studies import add_people, occlude
 from vtm_bt.geometry import wrap_angle
+from vtm_bt.progress import Progress
 from vtm_bt.world.free_space import clearance
 from vtm_bt.world.loader import load_world
 
@@ -93,6 +96,25 @@ def test_run_jobs_keeps_order_across_processes():
         run_jobs(math.factorial, [2, -1], workers=2, quiet=True)
 
 
+def test_progress_is_quiet_off_a_terminal_and_counts_on_one():
+    quiet = io.StringIO()
+    bar = Progress(3, "runs", stream=quiet)  # a StringIO is no terminal
+    for _ in range(3):
+        bar.advance()
+    bar.close()
+    assert (bar.enabled, bar.done, quiet.getvalue()) == (False, 3, "")
+    shown = io.StringIO()
+    bar = Progress(4, "navigation lounge", stream=shown, enabled=True)
+    bar.advance()
+    bar.advance(3)
+    bar.close()
+    text = shown.getvalue()
+    assert "navigation lounge" in text and "4/4" in text and text.endswith("\n")
+    silent = Progress(0, "nothing", stream=io.StringIO(), enabled=False)
+    silent.close()
+    assert silent.total == 1
+
+
 def test_running_limits_after_each_run():
     ns, rates, lows, highs = running_limits([True, False, True])
     assert ns == [1, 2, 3] and rates == pytest.approx([1.0, 0.5, 2 / 3])
@@ -135,7 +157,13 @@ def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
     assert args.func(args) == 0
     result = json.loads((tmp_path / "r.json").read_text())
     assert KEYS[name] <= result.keys()
+    assert (tmp_path / "r.png").read_bytes().startswith(b"\x89PNG")
     assert (tmp_path / "r.png").stat().st_size > 1000
+    # the figure again from the saved result, as a vector file, without running anything
+    again = parser.parse_args(["experiment", "replot", str(tmp_path / "r.json"), "-o",
+                               str(tmp_path / "r.pdf")])
+    assert again.func(again) == 0
+    assert (tmp_path / "r.pdf").read_bytes().startswith(b"%PDF")
     if name == "location-estimation":
         assert result["neighbours"] == [0, 1, 2, 3, 4]
         assert set(result["baselines"]) == {"random", "most matches", "bag of words"}

@@ -1,4 +1,5 @@
-"""Clopper-Pearson limits and success-within-n rates against values worked independently."""
+"""Clopper-Pearson limits and success-within-n rates against values worked independently, and
+against the values the hand-rolled bisection (before scipy) printed and wrote to the results."""
 
 from __future__ import annotations
 
@@ -47,6 +48,41 @@ def test_all_or_none_have_closed_forms():
     # k = n: lower = (alpha / 2) ** (1 / n); k = 0: upper = 1 - (alpha / 2) ** (1 / n)
     assert clopper_pearson(20, 20, 0.01) == pytest.approx((0.005 ** (1 / 20), 1.0))
     assert clopper_pearson(0, 5, 0.01) == pytest.approx((0.0, 1 - 0.005 ** (1 / 5)))
+
+
+# k, n, alpha, then the limits the bisection on the lgamma-summed distribution function returned
+# (the code before scipy, the values in benchmarks/results/*.json) and the table's print of them.
+BISECTION = [
+    (100, 100, 0.01, 0.9483959703758473, 1.0, "[0.948, 1.000]"),
+    (99, 100, 0.01, 0.9280423175982979, 0.9999498758380221, "[0.928, 1.000]"),
+    (20, 20, 0.01, 0.7672704990109236, 1.0, "[0.767, 1.000]"),
+    (19, 20, 0.01, 0.6828582652429085, 0.9997494043131687, "[0.683, 1.000]"),
+    (15, 20, 0.01, 0.44023909224157665, 0.9416660639410481, "[0.440, 0.942]"),
+    (0, 20, 0.01, 0.0, 0.23272950098907463, "[0.000, 0.233]"),
+    (10, 10, 0.01, 0.5887040186524515, 1.0, "[0.589, 1.000]"),
+    (6, 10, 0.01, 0.1909163313376827, 0.9232318308601797, "[0.191, 0.923]"),
+    (1, 1, 0.01, 0.0050000000000003375, 1.0, "[0.005, 1.000]"),
+    (0, 1, 0.01, 0.0, 0.9949999999999997, "[0.000, 0.995]"),
+    (32, 100, 0.01, 0.2059920415395795, 0.4516590403993148, "[0.206, 0.452]"),
+    (16, 20, 0.05, 0.563385997003333, 0.9426660029499669, "[0.563, 0.943]"),
+    (720, 1000, 0.01, 0.6819268796069173, 0.7559458357853654, "[0.682, 0.756]"),
+]
+
+
+@pytest.mark.parametrize(("k", "n", "alpha", "low", "high", "printed"), BISECTION)
+def test_scipy_limits_reproduce_the_bisection(k, n, alpha, low, high, printed):
+    new_low, new_high = clopper_pearson(k, n, alpha)
+    assert f"[{new_low:.3f}, {new_high:.3f}]" == printed
+    assert (new_low, new_high) == pytest.approx((low, high), abs=1e-9)
+    assert new_low <= k / n <= new_high
+
+
+def test_binomial_cdf_agrees_with_exact_fractions():
+    for k, n, p in [(3, 10, 0.25), (16, 20, 0.8), (0, 7, 0.1), (49, 100, 0.5)]:
+        exact = 1 - exact_tail_at_least(k + 1, n, Fraction(p))
+        assert binomial_cdf(k, n, p) == pytest.approx(float(exact), rel=1e-12)
+    with pytest.raises(ValueError):
+        binomial_cdf(1, 3, 1.5)
 
 
 def test_bad_counts_are_errors():

@@ -224,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=int, default=0,
                    help="seeds the simulated motion and camera noise (default 0)")
     r.add_argument("--max-steps", type=int,
-                   help="visual steps before giving up (default: three times the route's)")
+                   help="visual steps before giving up (default: three times the route's, plus 20)")
     r.add_argument("--report", metavar="FILE", help="write the run report (JSON)")
     r.add_argument("--plot", metavar="FILE",
                    help="draw the run over the world's top view (PNG; needs --world)")

@@ -115,7 +115,7 @@ class TreeHarness:
         tree: a tree file, or a dict in the tree-file layout (docs/trees.md).
         world: a world file or a WorldSpec.
         taught: a TaughtMap or a map file, for trees with visual leaves (None otherwise).
-        embodiment: overrides the tree's embodiment.
+        embodiment_name: overrides the tree's embodiment.
         start: the robot's start pose (default: the world's start).
         seed: seeds the simulator's noise.
         registries: leaf registries (default: the shipped embodiments').

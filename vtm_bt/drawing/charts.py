@@ -1,209 +1,307 @@
-"""Experiment figures drawn with OpenCV (no matplotlib): line plots with confidence bands,
-grouped bar charts, trained-vs-reached pose arrows over a top view, and panels side by side.
+"""Experiment figures with matplotlib (Agg, no pyplot): rates with confidence limits, grouped
+bars, trained-vs-reached pose arrows over a world's top view, and saving by file extension.
 
-Every function returns a BGR uint8 image; data are plain lists of numbers.
+``new_figure`` makes a Figure (constrained layout, on an Agg canvas, no global pyplot state);
+``line_plot``, ``bar_plot`` and ``pose_arrows`` draw into one of its Axes and return the legend
+handles they made; ``legend_outside`` puts one legend beside or below the plots, never on the
+data; ``save_figure`` writes .png (the default), .svg or .pdf by the file's extension.
+
+matplotlib stays in this front-end module: the core (vision, mapping, localisation, control)
+never imports it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
 
-import cv2
 import numpy as np
+from matplotlib import rc_context
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.legend_handler import HandlerTuple
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch
 
-from vtm_bt.drawing.topview import TopViewCanvas, draw_top_view
+from vtm_bt.drawing.topview import MARGIN_PX, draw_top_view
+from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
-from vtm_bt.world.spec import WorldSpec
+from vtm_bt.world.spec import PathSpec, WorldSpec
 
-Color = tuple[int, int, int]
-PALETTE: tuple[Color, ...] = ((180, 90, 30), (40, 40, 200), (40, 150, 40), (0, 140, 255),
-                              (160, 60, 160), (120, 120, 40), (90, 90, 90))
-FONT = cv2.FONT_HERSHEY_SIMPLEX
-INK: Color = (30, 30, 30)
-GRID: Color = (225, 225, 225)
-SIZE = (640, 440)  # width, height of a plot, pixels
-MARGINS = (70, 20, 50, 60)  # left, right, top, bottom, pixels
+FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
+"""File extension -> the format ``save_figure`` writes."""
+DPI = 150
+COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+          "#7f7f7f", "#bcbd22", "#17becf")
+"""matplotlib's tab10 colours, for callers that want a fixed colour per method."""
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+GRID = {"color": "#dddddd", "linewidth": 0.6}
+METADATA = {"png": {"Software": None}, "svg": {"Date": None},
+            "pdf": {"CreationDate": None, "ModDate": None}}
+"""No dates or versions in the files: a figure redrawn from the same result is the same file."""
 
-
-def _ticks(lo: float, hi: float, count: int = 5) -> list[float]:
-    """Round tick values covering [lo, hi]."""
-    if hi <= lo:
-        return [lo]
-    raw = (hi - lo) / count
-    mag = 10 ** math.floor(math.log10(raw))
-    step = min((m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw), default=10 * mag)
-    first = math.ceil(lo / step - 1e-9) * step
-    return [first + i * step for i in range(int((hi - first) / step + 1e-9) + 1)]
+Handles = list[tuple[Any, str]]
+"""Legend entries: (artist or tuple of artists, label)."""
 
 
-def _label(v: float) -> str:
-    return f"{v:g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.1e}"
+@dataclass(frozen=True)
+class Series:
+    """One curve of ``line_plot``.
+
+    Attributes:
+        label: its legend entry.
+        x, y: the points.
+        low, high: confidence limits at each point (drawn as a band or as error bars).
+        color: a matplotlib colour (default: the next of ``COLORS``).
+        dashed: draw the line dashed (baselines); dashed lines at the same height interleave
+            their dashes, so none hides another.
+        marker: a matplotlib marker, or None for a bare line.
+        marker_size: points; give series that may coincide decreasing sizes, so every marker
+            shows around the next.
+        width: line width, points.
+        fill: with ``limits="band"``, shade the band (else only its dotted edges).
+    """
+
+    label: str
+    x: Sequence[float]
+    y: Sequence[float]
+    low: Sequence[float] | None = None
+    high: Sequence[float] | None = None
+    color: str | None = None
+    dashed: bool = False
+    marker: str | None = "o"
+    marker_size: float = 5.0
+    width: float = 1.6
+    fill: bool = True
 
 
-class _Axes:
-    """Data-to-pixel mapping of one plot, with its frame, grid, ticks and labels drawn."""
-
-    def __init__(self, title: str, xlabel: str, ylabel: str, xlim: tuple[float, float],
-                 ylim: tuple[float, float], xticks: Sequence[float] | None = None,
-                 xticklabels: Sequence[str] | None = None) -> None:
-        self.image = np.full((SIZE[1], SIZE[0], 3), 255, np.uint8)
-        left, right, top, bottom = MARGINS
-        self.box = (left, top, SIZE[0] - right, SIZE[1] - bottom)
-        self.xlim = xlim if xlim[1] > xlim[0] else (xlim[0] - 0.5, xlim[0] + 0.5)
-        self.ylim = ylim if ylim[1] > ylim[0] else (ylim[0] - 0.5, ylim[0] + 0.5)
-        x0, y0, x1, y1 = self.box
-        for v in _ticks(*self.ylim):
-            _, py = self.px(self.xlim[0], v)
-            cv2.line(self.image, (x0, py), (x1, py), GRID, 1)
-            cv2.putText(self.image, _label(v), (6, py + 4), FONT, 0.4, INK, 1, cv2.LINE_AA)
-        ticks = list(xticks) if xticks is not None else _ticks(*self.xlim)
-        labels = list(xticklabels) if xticklabels is not None else [_label(v) for v in ticks]
-        for v, text in zip(ticks, labels, strict=True):
-            px, _ = self.px(v, self.ylim[0])
-            cv2.line(self.image, (px, y1), (px, y1 + 4), INK, 1)
-            width = cv2.getTextSize(text, FONT, 0.4, 1)[0][0]
-            cv2.putText(self.image, text, (px - width // 2, y1 + 18), FONT, 0.4, INK, 1,
-                        cv2.LINE_AA)
-        cv2.rectangle(self.image, (x0, y0), (x1, y1), INK, 1)
-        cv2.putText(self.image, title, (x0, 30), FONT, 0.55, INK, 1, cv2.LINE_AA)
-        width = cv2.getTextSize(xlabel, FONT, 0.45, 1)[0][0]
-        cv2.putText(self.image, xlabel, ((x0 + x1 - width) // 2, SIZE[1] - 14), FONT, 0.45, INK,
-                    1, cv2.LINE_AA)
-        cv2.putText(self.image, ylabel, (6, y0 - 8), FONT, 0.45, INK, 1, cv2.LINE_AA)
-
-    def px(self, x: float, y: float) -> tuple[int, int]:
-        x0, y0, x1, y1 = self.box
-        fx = (x - self.xlim[0]) / (self.xlim[1] - self.xlim[0])
-        fy = (y - self.ylim[0]) / (self.ylim[1] - self.ylim[0])
-        return int(round(x0 + fx * (x1 - x0))), int(round(y1 - fy * (y1 - y0)))
-
-    def legend(self, entries: Sequence[tuple[str, Color]]) -> None:
-        """Names and colours at the top right, on a white panel over the lines."""
-        x0, y0, x1, _ = self.box
-        if entries:
-            widest = max(cv2.getTextSize(t, FONT, 0.42, 1)[0][0] for t, _ in entries)
-            top, bottom = (x1 - widest - 46, y0 + 4), (x1 - 2, y0 + 24 + 18 * (len(entries) - 1))
-            panel = self.image[top[1]:bottom[1], top[0]:bottom[0]]
-            panel[:] = (0.15 * panel + 0.85 * 255).astype(np.uint8)
-        for i, (text, color) in enumerate(entries):
-            y = y0 + 18 + 18 * i
-            width = cv2.getTextSize(text, FONT, 0.42, 1)[0][0]
-            cv2.line(self.image, (x1 - width - 40, y - 4), (x1 - width - 14, y - 4), color, 2)
-            cv2.putText(self.image, text, (x1 - width - 8, y), FONT, 0.42, color, 1, cv2.LINE_AA)
+def new_figure(width: float = 7.0, height: float = 4.0, rows: int = 1, columns: int = 1,
+               **subplots: Any) -> tuple[Figure, np.ndarray]:
+    """A Figure of ``width`` x ``height`` inches with a rows x columns array of Axes."""
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, columns, squeeze=False, **subplots)
+    return fig, axes
 
 
-def line_plot(series: Mapping[str, tuple[Sequence[float], Sequence[float]]], title: str,
-              xlabel: str, ylabel: str, ylim: tuple[float, float] | None = (0.0, 1.0),
-              bands: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None = None,
-              dashed: Sequence[str] = ()) -> np.ndarray:
-    """Lines (name -> (xs, ys)) with markers; ``bands`` (name -> (lows, highs)) draws
-    confidence limits as error bars at the series' xs; names in ``dashed`` are drawn dashed."""
-    xs_all = [x for xs, _ in series.values() for x in xs]
-    ys_all = [y for _, ys in series.values() for y in ys]
-    for lo, hi in (bands or {}).values():
-        ys_all += list(lo) + list(hi)
-    if not xs_all:
-        xs_all, ys_all = [0.0, 1.0], [0.0, 1.0]
-    pad = 0.04 * (max(xs_all) - min(xs_all) or 1.0)
-    if ylim is None:
-        ylim = (min(0.0, min(ys_all)), max(ys_all) * 1.1 if max(ys_all) > 0 else 1.0)
-    ax = _Axes(title, xlabel, ylabel, (min(xs_all) - pad, max(xs_all) + pad), ylim)
-    entries = []
-    for i, (name, (xs, ys)) in enumerate(series.items()):
-        color = PALETTE[i % len(PALETTE)]
-        points = [ax.px(x, y) for x, y in zip(xs, ys, strict=True)]
-        for a, b in zip(points, points[1:], strict=False):
-            if name in dashed:
-                _dashed(ax.image, a, b, color)
-            else:
-                cv2.line(ax.image, a, b, color, 2, cv2.LINE_AA)
-        for p in points:
-            cv2.circle(ax.image, p, 4, color, -1, cv2.LINE_AA)
-        if bands and name in bands:
-            for x, lo, hi in zip(xs, *bands[name], strict=True):
-                a, b = ax.px(x, lo), ax.px(x, hi)
-                cv2.line(ax.image, a, b, color, 1, cv2.LINE_AA)
-                for p in (a, b):
-                    cv2.line(ax.image, (p[0] - 5, p[1]), (p[0] + 5, p[1]), color, 1)
-        entries.append((name, color))
-    ax.legend(entries)
-    return ax.image
+def line_plot(ax: Axes, series: Sequence[Series], xlabel: str, ylabel: str,
+              title: str | None = None, limits: str = "band",
+              ylim: tuple[float, float] | None = (-0.03, 1.03),
+              xticks: Sequence[float] | None = None,
+              xticklabels: Sequence[str] | None = None, dodge: float = 0.0) -> Handles:
+    """Curves with markers, and their confidence limits where a series has them.
+
+    Args:
+        limits: "band" (the limits dotted, the band between them shaded unless the series
+            says not) or "bars" (error bars with caps).
+        ylim: the y range (default: rates, 0..1 with a little room so a rate of 1 stays off
+            the frame); None lets matplotlib choose.
+        dodge: shift series i by (i - (count - 1) / 2) * dodge along x, so error bars at the
+            same x stay apart.
+
+    Returns:
+        Legend entries: each series' line, over its band when it has one.
+    """
+    if limits not in ("band", "bars"):
+        raise ValueError(f"limits must be 'band' or 'bars', not {limits!r}")
+    handles: Handles = []
+    dashes = 0
+    for i, s in enumerate(series):
+        color = s.color or COLORS[i % len(COLORS)]
+        xs = np.asarray(s.x, float) + (i - (len(series) - 1) / 2) * dodge
+        ys = np.asarray(s.y, float)
+        linestyle: Any = "-"
+        if s.dashed:  # dashes of 2.6 line widths, 3 series' dashes to a period
+            linestyle, dashes = (2.6 * (dashes % 3), (2.6, 5.2)), dashes + 1
+        style = {"color": color, "linewidth": s.width, "linestyle": linestyle,
+                 "marker": s.marker, "markersize": s.marker_size if s.marker else 0,
+                 "markeredgecolor": "white", "markeredgewidth": 0.6, "zorder": 3 + i}
+        has_limits = s.low is not None and s.high is not None
+        if has_limits and limits == "bars":
+            low, high = np.asarray(s.low, float), np.asarray(s.high, float)
+            bars = ax.errorbar(xs, ys, yerr=[ys - low, high - ys], capsize=3, elinewidth=1.0,
+                               capthick=1.0, **style)
+            handles.append((bars, s.label))
+            continue
+        (line,) = ax.plot(xs, ys, **style)
+        if has_limits:
+            for edge in (s.low, s.high):
+                ax.plot(xs, edge, color=color, linewidth=0.9, linestyle=":", zorder=2)
+        if has_limits and s.fill:
+            band = ax.fill_between(xs, s.low, s.high, color=color, alpha=0.15, linewidth=0,
+                                   zorder=1)
+            handles.append(((band, line), s.label))
+        else:
+            handles.append((line, s.label))
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    if xticks is not None:
+        ax.set_xticks(list(xticks), list(xticklabels) if xticklabels is not None else None)
+    ax.grid(True, **GRID)
+    ax.set_axisbelow(True)
+    return handles
 
 
-def _dashed(image: np.ndarray, a: tuple[int, int], b: tuple[int, int], color: Color) -> None:
-    length = math.hypot(b[0] - a[0], b[1] - a[1])
-    pieces = max(int(length / 8), 1)
-    for k in range(0, pieces, 2):
-        t0, t1 = k / pieces, min((k + 1) / pieces, 1.0)
-        p = (int(a[0] + t0 * (b[0] - a[0])), int(a[1] + t0 * (b[1] - a[1])))
-        q = (int(a[0] + t1 * (b[0] - a[0])), int(a[1] + t1 * (b[1] - a[1])))
-        cv2.line(image, p, q, color, 2, cv2.LINE_AA)
+def bar_plot(ax: Axes, groups: Sequence[str], bars: Mapping[str, Sequence[float]],
+             xlabel: str, ylabel: str, title: str | None = None,
+             errors: Mapping[str, Sequence[float]] | None = None,
+             colors: Mapping[str, str] | None = None) -> Handles:
+    """Grouped bars: one group per label in ``groups``, one bar per series (label -> one value
+    per group); ``errors`` (label -> one half-length per group) draws symmetric error bars.
+
+    Returns:
+        Legend entries, one per series.
+    """
+    count = max(len(bars), 1)
+    width = 0.8 / count
+    at = np.arange(len(groups), dtype=float)
+    handles: Handles = []
+    for i, (label, values) in enumerate(bars.items()):
+        color = (colors or {}).get(label, COLORS[i % len(COLORS)])
+        err = (errors or {}).get(label)
+        drawn = ax.bar(at - 0.4 + (i + 0.5) * width, values, width * 0.92, color=color,
+                       yerr=err, capsize=2 if err is not None else 0,
+                       error_kw={"elinewidth": 0.8, "capthick": 0.8, "ecolor": "#333333"},
+                       zorder=2)
+        handles.append((drawn, label))
+    ax.set_xticks(at, list(groups))
+    ax.set_xlim(-0.6, len(groups) - 0.4)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, axis="y", **GRID)
+    ax.set_axisbelow(True)
+    return handles
 
 
-def bar_plot(groups: Sequence[str], bars: Mapping[str, Sequence[float]], title: str,
-             ylabel: str, errors: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None
-             = None, ylim: tuple[float, float] | None = None) -> np.ndarray:
-    """Grouped bars: one group per label in ``groups``, one bar per series (name -> values,
-    one per group); ``errors`` (name -> (lows, highs)) draws error bars."""
-    values = [v for vs in bars.values() for v in vs]
-    for lo, hi in (errors or {}).values():
-        values += list(lo) + list(hi)
-    top = max(values, default=1.0)
-    ylim = ylim or (0.0, top * 1.15 if top > 0 else 1.0)
-    n = max(len(bars), 1)
-    ax = _Axes(title, "", ylabel, (-0.5, len(groups) - 0.5), ylim,
-               xticks=list(range(len(groups))), xticklabels=list(groups))
-    width = 0.8 / n
-    entries = []
-    for i, (name, vs) in enumerate(bars.items()):
-        color = PALETTE[i % len(PALETTE)]
-        for g, v in enumerate(vs):
-            left = g - 0.4 + i * width
-            a, b = ax.px(left + 0.05 * width, ylim[0]), ax.px(left + 0.95 * width, v)
-            cv2.rectangle(ax.image, (a[0], b[1]), (b[0], a[1]), color, -1)
-            if errors and name in errors:
-                lo, hi = errors[name][0][g], errors[name][1][g]
-                c = ax.px(left + width / 2, lo)
-                d = ax.px(left + width / 2, hi)
-                cv2.line(ax.image, c, d, INK, 1)
-        entries.append((name, color))
-    ax.legend(entries)
-    return ax.image
+def top_view(ax: Axes, world: WorldSpec, px_per_m: float = 250.0, pad: float = 0.05,
+             fade: float = 0.5) -> None:
+    """The world's OpenCV top view (walls, landmarks, obstacles; no paths and no start pose,
+    which the caller draws in matplotlib) under the Axes, in world metres, x right and y up,
+    cropped to the world's extent plus ``pad`` metres and blended ``fade`` of the way to white,
+    so the data drawn over it stand out."""
+    bare = replace(world, paths={}, start=Pose(-1e3, -1e3, 0.0))  # the start: off the canvas
+    image = draw_top_view(bare, None, px_per_m)[..., ::-1].astype(float)
+    image = (image + fade * (255.0 - image)).round().astype(np.uint8)
+    rows, cols = image.shape[:2]
+    m, k = MARGIN_PX, px_per_m
+    # pixel (col, row) centres sit at x = (col - m) / k, y = Y - (row - m) / k (topview.world_to_px)
+    extent = ((-0.5 - m) / k, (cols - 0.5 - m) / k,
+              world.size[1] - (rows - 0.5 - m) / k, world.size[1] + (0.5 + m) / k)
+    ax.imshow(image, extent=extent, origin="upper", interpolation="antialiased", zorder=0)
+    ax.set_xlim(-pad, world.size[0] + pad)
+    ax.set_ylim(-pad, world.size[1] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
 
 
-def pose_arrows(world: WorldSpec, path: str, trained: Sequence[Pose],
-                reached: Mapping[str, Sequence[Pose]], title: str,
-                px_per_m: float = 150.0) -> np.ndarray:
-    """Trained poses (thick grey arrows) and reached poses (one colour per method) over the
-    top view, as figures 5.2-5.3 draw them."""
-
-    def overlay(canvas: TopViewCanvas) -> None:
-        for pose in trained:
-            canvas.draw_pose(pose, (150, 150, 150), length=0.22, thickness=4)
-        entries = []
-        for i, (name, poses) in enumerate(reached.items()):
-            color = PALETTE[i % len(PALETTE)]
-            for pose in poses:
-                canvas.draw_pose(pose, color, length=0.16, thickness=1)
-            entries.append((name, color))
-        cv2.putText(canvas.image, title, (8, 18), FONT, 0.5, INK, 1, cv2.LINE_AA)
-        for i, (name, color) in enumerate([("trained", (150, 150, 150)), *entries]):
-            cv2.putText(canvas.image, name, (8 + 110 * i, canvas.image.shape[0] - 10), FONT,
-                        0.45, color, 1, cv2.LINE_AA)
-
-    return draw_top_view(world, path, px_per_m, extra=[overlay])
+def _arrows(ax: Axes, poses: Sequence[Pose], length: float, color: str, width: float,
+            alpha: float, zorder: int) -> Artist:
+    xy = np.array([[p.x, p.y] for p in poses], float).reshape(-1, 2)
+    theta = np.array([p.theta for p in poses], float)
+    return ax.quiver(xy[:, 0], xy[:, 1], length * np.cos(theta), length * np.sin(theta),
+                     angles="xy", scale_units="xy", scale=1.0, color=color, width=width,
+                     headwidth=3.5, headlength=4.0, headaxislength=3.5, alpha=alpha,
+                     zorder=zorder)
 
 
-def side_by_side(images: Sequence[np.ndarray], columns: int = 2) -> np.ndarray:
-    """Panels in a grid, row by row, each cell the size of the largest panel (white fill)."""
-    if not images:
-        raise ValueError("no panels")
-    h = max(im.shape[0] for im in images)
-    w = max(im.shape[1] for im in images)
-    rows = math.ceil(len(images) / columns)
-    sheet = np.full((rows * h, min(columns, len(images)) * w, 3), 255, np.uint8)
-    for k, im in enumerate(images):
-        r, c = divmod(k, columns)
-        sheet[r * h:r * h + im.shape[0], c * w:c * w + im.shape[1]] = im
-    return sheet
+def pose_arrows(ax: Axes, world: WorldSpec, path: PathSpec | None, trained: Sequence[Pose],
+                reached: Mapping[str, Sequence[Pose]], colors: Mapping[str, str] | None = None,
+                title: str | None = None, px_per_m: float = 250.0) -> Handles:
+    """Trained poses (wide outlined arrows, numbered) and reached poses (thin, one colour per
+    method) over the world's top view, as figures 5.2-5.3 draw them, with the path's route and
+    target circle.
+
+    Returns:
+        Legend entries: route, target, trained poses, then one per method.
+    """
+    top_view(ax, world, px_per_m)
+    handles: Handles = []
+    if path is not None:
+        route = np.asarray(path.route, float)
+        (line,) = ax.plot(route[:, 0], route[:, 1], color="#888888", linewidth=1.0,
+                          linestyle=(0, (4, 3)), zorder=1)
+        ax.add_patch(Circle(tuple(path.target.center), path.target.radius, fill=False,
+                            edgecolor="#222222", linewidth=1.0, linestyle="-", zorder=1))
+        handles += [(line, "taught route"),
+                    (Line2D([], [], color="#222222", marker="o", markersize=9,
+                            markerfacecolor="none", linestyle="none"), "target area")]
+    for i, (label, poses) in enumerate(reached.items()):
+        color = (colors or {}).get(label, COLORS[i % len(COLORS)])
+        if poses:
+            _arrows(ax, poses, 0.16, color, 0.0035, 0.75, 3 + i)
+        handles.append((Line2D([], [], color=color, linewidth=1.5), label))
+    if trained:
+        # outlined, over the reached poses, which show through
+        arrows = _arrows(ax, trained, 0.26, "none", 0.011, 1.0, 20)
+        arrows.set_edgecolor("#111111")
+        arrows.set_linewidth(0.9)
+        handles.insert(2 if path is not None else 0,
+                       (Patch(facecolor="none", edgecolor="#111111", linewidth=0.9),
+                        "trained pose (numbered)"))
+        for i, pose in enumerate(trained):
+            # the location's number to the left of its heading, 0.13 m off the pose
+            side = pose.theta + math.pi / 2
+            ax.annotate(str(i), (pose.x + 0.13 * math.cos(side), pose.y + 0.13 * math.sin(side)),
+                        ha="center", va="center", fontsize=7, color="#111111", zorder=10,
+                        bbox={"boxstyle": "circle,pad=0.15", "facecolor": "white",
+                              "edgecolor": "#999999", "linewidth": 0.5, "alpha": 0.9})
+    if title:
+        ax.set_title(title)
+    return handles
+
+
+def legend_outside(fig: Figure, handles: Handles, where: str = "right",
+                   title: str | None = None, columns: int = 1) -> None:
+    """One legend for the whole figure, outside the plots (``where``: "right" or "bottom")."""
+    loc = {"right": "outside right upper", "bottom": "outside lower center"}[where]
+    fig.legend([h for h, _ in handles], [label for _, label in handles], loc=loc,
+               frameon=False, title=title, ncols=columns, alignment="left", handlelength=3.2,
+               handler_map={tuple: HandlerTuple(ndivide=1, pad=0.0)}, fontsize="small",
+               title_fontsize="small")
+
+
+def figure_path(path: str | Path) -> Path:
+    """The file a figure goes to: ``path``, with ".png" added when it has no extension.
+
+    Raises:
+        InputError: an extension other than .png, .svg or .pdf.
+    """
+    path = Path(path)
+    if not path.suffix:
+        path = path.with_suffix(".png")
+    if path.suffix.lower() not in FORMATS:
+        raise InputError(path, None, f"a figure file name ending in {', '.join(FORMATS)}")
+    return path
+
+
+def save_figure(fig: Figure, path: str | Path) -> Path:
+    """Write the figure in the format its extension names: .png (also for a name without an
+    extension, which gets ".png"), .svg or .pdf; the folder is created.
+
+    Returns:
+        The path written.
+
+    Raises:
+        InputError: another extension, or a file that cannot be written.
+    """
+    path = figure_path(path)
+    fmt = FORMATS[path.suffix.lower()]
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with rc_context({"svg.hashsalt": "vtm-bt"}):  # the SVG's ids: the same every time
+            fig.savefig(path, format=fmt, dpi=DPI, metadata=METADATA[fmt])
+    except OSError as exc:
+        raise InputError(path, None, f"a writable file ({exc.strerror or exc})") from None
+    return path

@@ -1,6 +1,10 @@
 """``vtm-bt experiment NAME``: parse the options, run the experiment, print its table, write
 ``--json`` and ``--plot``. ``--quick`` shrinks every experiment to a smoke test on the U maze.
 
+``vtm-bt experiment replot RESULT.json [-o FIG.png]`` redraws the figure of saved results
+without running anything. Every experiment's ``plot(result)`` returns a matplotlib Figure;
+``charts.save_figure`` writes it as .png, .svg or .pdf by the file's extension.
+
 Hooked into the main parser by ``add_experiment_parser(subparsers)``.
 """
 
@@ -10,21 +14,52 @@ import argparse
 import json
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from vtm_bt.images import write_image
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 NAMES = ("path-formation", "location-estimation", "navigation", "occlusion", "lighting",
          "moving-obstacles", "kidnapped")
 QUICK_WORLD, QUICK_PATH = "u_maze", "u6"
 
+HELP = {"path-formation": "experiment 1: trained vs reached poses along the U maze's paths",
+        "location-estimation": "experiment 2: location estimation within n locations",
+        "navigation": "experiment 3: convergence to the target from random starts",
+        "occlusion": "study: landmarks removed or moved after teaching",
+        "lighting": "study: scene brightness against the taught brightness",
+        "moving-obstacles": "study: people walking across the route",
+        "kidnapped": "study: the robot teleported once on the way"}
+"""The one-line help of each experiment's sub-command."""
+
 
 def add_experiment_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Add the ``experiment`` verb to the ``vtm-bt`` sub-command parsers."""
+    """Add the ``experiment`` verb to the ``vtm-bt`` sub-command parsers: one sub-command per
+    experiment (``NAMES``), sharing the options, and ``replot``."""
     e = subparsers.add_parser("experiment", help="run a thesis experiment or a robustness "
-                              "study over many seeded simulated runs")
-    e.add_argument("name", choices=NAMES)
+                              "study over many seeded simulated runs, or redraw the figure of "
+                              "a saved result")
+    names = e.add_subparsers(dest="name", required=True, metavar="NAME",
+                             title="experiments (and replot)")
+    shared = _experiment_options()
+    for name in NAMES:
+        n = names.add_parser(name, parents=[shared], help=HELP[name])
+        n.set_defaults(func=cmd_experiment)
+    r = names.add_parser("replot", help="redraw the figure of saved experiment results "
+                         "(--json files) without running anything")
+    r.add_argument("results", nargs="+", metavar="RESULT.json")
+    r.add_argument("-o", "--output", metavar="FIG",
+                   help="the figure (.png, .svg or .pdf by its extension; default: the "
+                   "result's name with .png); only with one result")
+    r.set_defaults(func=cmd_replot)
+    return e
+
+
+def _experiment_options() -> argparse.ArgumentParser:
+    """The options every experiment takes (a parent parser)."""
+    e = argparse.ArgumentParser(add_help=False)
     e.add_argument("--world", help="world file or shipped name (default: the experiment's)")
     e.add_argument("--path", help="path of the world (default: the experiment's / the only)")
     e.add_argument("--embodiment", default="nao")
@@ -44,10 +79,10 @@ def add_experiment_parser(subparsers: Any) -> argparse.ArgumentParser:
     e.add_argument("--workers", type=int, help="processes (default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
     e.add_argument("--json", help="write the result here")
-    e.add_argument("--plot", help="write the figure here (.png)")
+    e.add_argument("--plot", help="write the figure here (.png, .svg or .pdf by the "
+                   "extension); `experiment replot` redraws it from --json later")
     e.add_argument("--quick", action="store_true", help="a smoke test: tiny runs, U maze")
     e.add_argument("--quiet", action="store_true", help="no progress bars")
-    e.set_defaults(func=cmd_experiment)
     return e
 
 
@@ -118,8 +153,75 @@ def run_experiment(args: argparse.Namespace) -> tuple[dict[str, Any], Any, Any]:
     return m.study(args.name, values=values, mode=args.mode, **nav), m.table, m.plot
 
 
+def plotter(name: str) -> Callable[[dict[str, Any]], Figure]:
+    """The ``plot`` function (result -> matplotlib Figure) of an experiment's result, by the
+    result's "experiment" name.
+
+    Raises:
+        KeyError: not an experiment name.
+    """
+    if name == "path-formation":
+        from vtm_bt.experiments.path_formation import plot
+    elif name == "location-estimation":
+        from vtm_bt.experiments.location_estimation import plot
+    elif name == "navigation":
+        from vtm_bt.experiments.navigation import plot
+    elif name in NAMES:
+        from vtm_bt.experiments.studies import plot
+    else:
+        raise KeyError(name)
+    return plot
+
+
+def write_figure(plot: Callable[[dict[str, Any]], Figure], result: dict[str, Any],
+                 path: str | Path) -> Path:
+    """Draw a result's figure and save it by the file's extension (``charts.save_figure``)."""
+    from vtm_bt.drawing.charts import save_figure
+
+    return save_figure(plot(result), path)
+
+
+def load_result(path: str | Path) -> dict[str, Any]:
+    """A result written by ``--json``.
+
+    Raises:
+        InputError: missing, not JSON, or not the result of an experiment.
+    """
+    from vtm_bt.errors import InputError
+
+    try:
+        result = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise InputError(path, None, f"a readable result file ({exc.strerror or exc})") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(path, f"line {exc.lineno}", f"JSON ({exc.msg})") from None
+    if not isinstance(result, dict) or result.get("experiment") not in NAMES:
+        raise InputError(path, "experiment", f"the result of one of {', '.join(NAMES)}")
+    return result
+
+
+def cmd_replot(args: argparse.Namespace) -> int:
+    """Run ``vtm-bt experiment replot``: each result's figure, redrawn; exit 0."""
+    from vtm_bt.errors import InputError
+
+    if args.output and len(args.results) > 1:
+        raise InputError("--output", None, "one result file with -o (without it each figure "
+                         "goes beside its result)")
+    for name in args.results:
+        result = load_result(name)
+        target = args.output or Path(name).with_suffix(".png")
+        written = write_figure(plotter(result["experiment"]), result, target)
+        print(f"figure of {name} written to {written}")
+    return 0
+
+
 def cmd_experiment(args: argparse.Namespace) -> int:
     """Run ``vtm-bt experiment``; exit 0 (the numbers are the result, not a verdict)."""
+    figure = None
+    if args.plot:  # a bad extension fails now, not after the runs
+        from vtm_bt.drawing.charts import figure_path
+
+        figure = figure_path(args.plot)
     started = time.monotonic()
     result, table, plot = run_experiment(args)
     result["wall_time_s"] = round(time.monotonic() - started, 1)
@@ -129,7 +231,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
         print(f"results written to {args.json}")
-    if args.plot:
-        write_image(args.plot, plot(result))
-        print(f"figure written to {args.plot}")
+    if figure is not None:
+        written = write_figure(plot, result, figure)
+        print(f"figure written to {written}")
     return 0

@@ -46,6 +46,36 @@ def resolve_world(world: str | Path) -> Path:
     raise InputError("--world", None, f"a world file or one of {names}, not {str(world)!r}")
 
 
+def result_world(result: dict) -> Path:
+    """The world file of a saved result: its "world" file, or, when that file is gone (a
+    result made in another checkout), the shipped world of the same name.
+
+    Raises:
+        InputError: neither exists.
+    """
+    try:
+        return resolve_world(result["world"])
+    except InputError:
+        return resolve_world(Path(result["world"]).stem)
+
+
+def setting(result: dict) -> str:
+    """World, path and robot of a result, for figure titles: "lounge (path kitchen), Nao"."""
+    world = Path(result["world"]).stem
+    path = f" (path {result['path']})" if result.get("path") not in (None, world) else ""
+    return f"{world}{path}, {str(result.get('embodiment', 'nao')).capitalize()}"
+
+
+def confidence(alpha: float) -> str:
+    """The confidence of limits at ``alpha``, in words: "alpha = 0.01 (99 % confidence)"."""
+    return f"alpha = {alpha:g} ({100.0 * (1.0 - alpha):g} % confidence)"
+
+
+def count(n: int, noun: str) -> str:
+    """ "1 run", "20 runs", "1 pass", "30 passes" """
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}{'es' if noun.endswith('s') else 's'}"
+
+
 def default_tree(embodiment: str) -> Path:
     """The shipped navigation tree of an embodiment (trees/<embodiment>_navigate.yaml)."""
     tree = SHIPPED / "trees" / f"{embodiment}_navigate.yaml"

@@ -11,12 +11,11 @@ one. The random baseline is a uniform guess among the L locations.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from vtm_bt.drawing.charts import line_plot
-from vtm_bt.experiments.common import cached_map, resolve_world
+from vtm_bt.experiments.common import cached_map, count, resolve_world, setting
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.path_formation import PassJob, repeat_pass
 from vtm_bt.experiments.stats import random_within_rates, within_rates
@@ -24,6 +23,9 @@ from vtm_bt.localisation.bag_of_words import BagOfWords
 from vtm_bt.localisation.estimate import estimate_location, most_matches
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.vision.detection import PROPERTY_NAMES
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 SUBSETS: dict[str, tuple[str, ...]] = {
     "all five": PROPERTY_NAMES,
@@ -34,6 +36,9 @@ SUBSETS: dict[str, tuple[str, ...]] = {
 """Figure 5.4's curves: which properties eq. 4.6 compares (every curve keeps the variances)."""
 
 NEIGHBOURS = (0, 1, 2, 3, 4)
+SUBSET_COLORS = {"all five": 0, "without angles": 4, "without cov_xy": 5, "variances only": 6}
+BASELINE_COLORS = {"random": 7, "most matches": 1, "bag of words": 2}
+"""Indices into ``charts.COLORS``; the baselines share navigation's colours."""
 
 
 def location_estimation(world: str = "maze9", path: str | None = "maze9", passes: int = 30,
@@ -101,10 +106,37 @@ def table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def plot(result: dict[str, Any]) -> np.ndarray:
-    """Figure 5.4: success rate against the neighbours counted as success."""
-    xs = result["neighbours"]
-    series = {name: (xs, rates) for name, rates in result["rates"].items()}
-    series.update({name: (xs, rates) for name, rates in result["baselines"].items()})
-    return line_plot(series, f"location estimation ({result['observations']} observations)",
-                     "neighbours n", "success rate", dashed=list(result["baselines"]))
+def plot(result: dict[str, Any]) -> Figure:
+    """Figure 5.4: success rate within n locations against n, one curve per property subset
+    of eq. 4.7, the baselines dashed."""
+    from vtm_bt.drawing.charts import (
+        COLORS,
+        MARKERS,
+        Series,
+        legend_outside,
+        line_plot,
+        new_figure,
+    )
+
+    xs = [float(n) for n in result["neighbours"]]
+    subsets = [(f"eq. 4.7, {name}", rates, COLORS[SUBSET_COLORS.get(name, 8)])
+               for name, rates in result["rates"].items()]
+    # the subsets' curves meet (at 1 above all): discs, each smaller than the one before, so
+    # a point shared by several shows as rings; the baselines small, dashed, other shapes
+    series = [Series(label, xs, rates, color=color, marker="o", width=1.8,
+                     marker_size=13.0 - 7.5 * i / max(len(subsets) - 1, 1))
+              for i, (label, rates, color) in enumerate(subsets)]
+    series += [Series(f"{name} (baseline)", xs, rates, color=COLORS[BASELINE_COLORS.get(name, 9)],
+                      dashed=True, marker=MARKERS[1 + i % (len(MARKERS) - 1)], marker_size=4.5,
+                      width=1.3) for i, (name, rates) in enumerate(result["baselines"].items())]
+    fig, axes = new_figure(7.5, 4.6)
+    fig.suptitle(f"Location estimation: {setting(result)}, {count(result['passes'], 'pass')}")
+    handles = line_plot(
+        axes[0, 0], series, "n: locations between the estimate and the true location",
+        "success rate within n locations\n(fraction of observations)",
+        title=f"{count(result['observations'], 'observation')} at "
+              f"{count(result['locations'], 'location')}",
+        xticks=xs, xticklabels=[f"{n:g}" for n in xs])
+    axes[0, 0].title.set_fontsize("medium")
+    legend_outside(fig, handles, where="bottom", columns=min(len(handles), 4))
+    return fig

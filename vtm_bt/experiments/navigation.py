@@ -18,14 +18,21 @@ import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
 
-from vtm_bt.drawing.charts import line_plot
 from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
-from vtm_bt.experiments.common import cached_map, default_tree, resolve_world, sample_starts
+from vtm_bt.experiments.common import (
+    cached_map,
+    confidence,
+    count,
+    default_tree,
+    resolve_world,
+    sample_starts,
+    setting,
+)
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.experiments.stats import clopper_pearson, rate_with_limits
 from vtm_bt.geometry import Pose, wrap_angle
@@ -40,7 +47,15 @@ from vtm_bt.world.free_space import free_space
 from vtm_bt.world.loader import load_world
 from vtm_bt.world.spec import PathSpec, WorldSpec
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 ALPHA = 0.01
+METHOD_LABEL = "eq. 4.7 + 4.9"
+BASELINE_LABELS = {"most-matches": "most matches", "bag-of-words": "bag of words",
+                   "bearnav": "Bearnav"}
+METHOD_COLORS = {"": 0, "most-matches": 1, "bag-of-words": 2, "bearnav": 3}
+"""Index into ``charts.COLORS`` of each method (the same colour in every figure)."""
 
 BASELINES: dict[str, dict[str, dict[str, Any]]] = {
     "most-matches": {"EstimateLocation": {"method": "most-matches"}},
@@ -336,17 +351,50 @@ def running_limits(successes: list[bool], alpha: float = ALPHA
     return ns, rates, lows, highs
 
 
-def plot(result: dict[str, Any]) -> np.ndarray:
-    """Figures 5.7 / 5.9: the convergence rate and its confidence limits against the runs."""
-    ns, rates, lows, highs = running_limits([d["success"] for d in result["runs_detail"]],
-                                            result["alpha"])
-    name = Path(result["world"]).stem
-    series = {f"eq. 4.7 + 4.9 {result['successes']}/{result['runs']}": (ns, rates),
-              "lower limit": (ns, lows), "upper limit": (ns, highs)}
-    for baseline, b in result.get("baselines", {}).items():
-        bn, brates, _, _ = running_limits([d["success"] for d in b["runs_detail"]],
-                                          result["alpha"])
-        series[f"{baseline} {b['successes']}/{b['runs']}"] = (bn, brates)
-    return line_plot(series, f"{name}, {result['embodiment']}: convergence "
-                     f"{result['successes']}/{result['runs']}, alpha {result['alpha']}",
-                     "runs N", "rate", dashed=["lower limit", "upper limit"])
+def method_label(baseline: str) -> str:
+    """The legend name of the thesis' method ("") or of a baseline."""
+    return BASELINE_LABELS.get(baseline, baseline) if baseline else METHOD_LABEL
+
+
+def method_color(baseline: str) -> str:
+    """A fixed colour per method, the same in every figure."""
+    from vtm_bt.drawing.charts import COLORS
+
+    return COLORS[METHOD_COLORS.get(baseline, len(METHOD_COLORS)) % len(COLORS)]
+
+
+def plot(result: dict[str, Any]) -> Figure:
+    """Figures 5.7 / 5.9: the convergence rate after N runs, N = 1..runs, with its
+    Clopper-Pearson band, one curve per method (the thesis' and each baseline)."""
+    from matplotlib.ticker import MaxNLocator
+
+    from vtm_bt.drawing.charts import Series, legend_outside, line_plot, new_figure
+
+    alpha = result["alpha"]
+    methods = [("", result), *result.get("baselines", {}).items()]
+    series = []
+    for name, r in methods:
+        ns, rates, lows, highs = running_limits([d["success"] for d in r["runs_detail"]], alpha)
+        # markers only for one short curve (or a single point): where methods' rates meet,
+        # one's markers would hide another's
+        marker = "o" if len(ns) == 1 or (len(ns) <= 20 and len(methods) == 1) else None
+        series.append(Series(f"{method_label(name)}: {r['successes']}/{r['runs']}", ns, rates,
+                             lows, highs, color=method_color(name), dashed=bool(name),
+                             marker=marker, marker_size=9.0 - 1.5 * len(series),
+                             width=1.5 if name else 2.4, fill=not name))
+    fig, axes = new_figure(7.5, 4.2)
+    ax = axes[0, 0]
+    fig.suptitle(f"Convergence to the target: {setting(result)}, "
+                 f"{count(result['runs'], 'run')}")
+    handles = line_plot(ax, series, "runs N", "convergence rate after N runs\n"
+                        "(fraction of runs reaching the target)")
+    shaded = "shaded" if len(series) == 1 else f"dotted, shaded for {METHOD_LABEL}"
+    ax.set_title(f"Clopper-Pearson limits, {confidence(alpha)}: {shaded}", fontsize="medium")
+    if result["runs"] <= 20:
+        ax.set_xticks(range(1, result["runs"] + 1))
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlim(0.5, result["runs"] + 0.5)
+    legend_outside(fig, handles, where="bottom", columns=min(len(handles), 4),
+                   title="method: successes/runs after all runs")
+    return fig

@@ -24,15 +24,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from vtm_bt.drawing.charts import bar_plot, pose_arrows, side_by_side
 from vtm_bt.drivers.base import wait_until_idle
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import Embodiment, embodiment
-from vtm_bt.experiments.common import cached_map, resolve_world
+from vtm_bt.experiments.common import cached_map, count, resolve_world, result_world
 from vtm_bt.experiments.parallel import run_jobs
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.bag_of_words import BowVocabulary, view_words
@@ -45,6 +45,9 @@ from vtm_bt.teaching import look_around
 from vtm_bt.vision.detector import Detector
 from vtm_bt.vision.properties import best_views
 from vtm_bt.world.loader import load_world
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 METHODS = ("eq4.9", "bearnav")
 MAX_TURN = math.radians(90.0)
@@ -217,21 +220,52 @@ def table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def plot(result: dict[str, Any]) -> np.ndarray:
-    """Figures 5.2-5.3 (trained and reached poses per path) and the mean deviations per
-    location."""
-    world = load_world(result["world"])
-    panels = []
-    for name, p in result["paths"].items():
+METHOD_LABELS = {"eq4.9": "eq. 4.9", "bearnav": "Bearnav"}
+METHOD_COLORS = {"eq4.9": 0, "bearnav": 3}
+"""Legend names and indices into ``charts.COLORS`` (Bearnav's colour as in navigation)."""
+
+
+def plot(result: dict[str, Any]) -> Figure:
+    """Figures 5.2-5.3: trained and reached poses over the world's top view, one panel per path,
+    and under each the mean distance deviation per location (bars: ±1 standard deviation over
+    the passes)."""
+    from vtm_bt.drawing.charts import COLORS, bar_plot, legend_outside, new_figure, pose_arrows
+
+    world = load_world(result_world(result))
+    paths = result["paths"]
+    label = {m: METHOD_LABELS.get(m, m) for p in paths.values() for m in p["methods"]}
+    colors = {label[m]: COLORS[METHOD_COLORS.get(m, 4 + i) % len(COLORS)]
+              for i, m in enumerate(label)}
+    columns = max(len(paths), 1)
+    fig, axes = new_figure(max(4.3 * columns, 6.0), 8.4, rows=2, columns=columns,
+                           sharey="row", height_ratios=(1.35, 0.65))
+    handles: list = []
+    for j, (name, p) in enumerate(paths.items()):
         trained = [Pose.from_degrees(*v) for v in p["trained"]]
-        reached = {m: [Pose.from_degrees(*v) for run in s["reached"] for v in run]
+        reached = {label[m]: [Pose.from_degrees(*v) for run in s["reached"] for v in run]
                    for m, s in p["methods"].items()}
-        panels.append(pose_arrows(world, name, trained, reached,
-                                  f"{name}: {p['locations']} locations"))
-    for name, p in result["paths"].items():
-        groups = [str(i) for i in range(p["locations"])]
-        bars = {m: [r["distance_mean_m"] for r in s["per_location"]]
+        spec = world.paths.get(name)
+        panel = pose_arrows(axes[0, j], world, spec, trained, reached, colors,
+                            title=f"path {name}: {p['locations']} locations, "
+                                  f"{p['spacing_m']:.2f} m apart")
+        handles = handles or panel
+        bars = {label[m]: [r["distance_mean_m"] for r in s["per_location"]]
                 for m, s in p["methods"].items()}
-        panels.append(bar_plot(groups, bars, f"{name}: distance deviation per location",
-                               "m"))
-    return side_by_side(panels, columns=max(len(result["paths"]), 1))
+        spread = {label[m]: [r["distance_sd_m"] for r in s["per_location"]]
+                  for m, s in p["methods"].items()}
+        bar_plot(axes[1, j], [str(i) for i in range(p["locations"])], bars,
+                 "location (number on the top view)", "distance from the trained pose (m)",
+                 errors=spread, colors=colors)
+        axes[1, j].set_title(f"path {name}: mean of {count(result['runs'], 'pass')}, ±1 s.d.",
+                             fontsize="medium")
+        if j:
+            axes[0, j].set_ylabel("")
+            axes[1, j].set_ylabel("")
+    how = "each leg from its perturbed trained pose" if result.get("restart") else \
+        "continuous passes from location 0"
+    fig.suptitle(f"Path formation: {Path(result['world']).stem}, "
+                 f"{str(result['embodiment']).capitalize()}, {count(result['runs'], 'pass')} "
+                 f"per path and method\n({how})")
+    legend_outside(fig, [(h, f"{t} (reached poses, bars)" if t in colors else t)
+                         for h, t in handles], where="bottom", columns=3 if columns > 1 else 2)
+    return fig

@@ -1,19 +1,18 @@
 """Statistics of repeated runs: exact binomial (Clopper-Pearson) limits and success-within-n rates.
 
-No scipy: the Clopper-Pearson limits are found by bisection on the binomial distribution
-function, computed term by term in log space (``math.lgamma``), which is exact to float rounding
-for any number of trials.
+The binomial distribution and the Clopper-Pearson limits come from scipy
+(``scipy.stats.binom``, ``scipy.stats.binomtest(k, n).proportion_ci(method="exact")``):
 
 - lower limit p_L of k successes in n trials: P(X >= k | p_L) = alpha / 2 (0 when k = 0);
 - upper limit p_U: P(X <= k | p_U) = alpha / 2 (1 when k = n).
+
+scipy is imported on first use, so the experiments' worker processes, which import this module
+with ``navigation``, do not pay for it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-
-_BISECTIONS = 200
 
 
 def binomial_cdf(k: int, n: int, p: float) -> float:
@@ -28,29 +27,9 @@ def binomial_cdf(k: int, n: int, p: float) -> float:
         return 0.0
     if k >= n:
         return 1.0
-    if p == 0.0:
-        return 1.0
-    if p == 1.0:
-        return 0.0
-    log_p, log_q = math.log(p), math.log1p(-p)
-    base = math.lgamma(n + 1)
-    total = sum(math.exp(base - math.lgamma(i + 1) - math.lgamma(n - i + 1)
-                         + i * log_p + (n - i) * log_q) for i in range(k + 1))
-    return min(total, 1.0)
+    from scipy.stats import binom
 
-
-def _bisect(f_increasing, target: float) -> float:
-    """The p in [0, 1] where the increasing function f crosses target."""
-    lo, hi = 0.0, 1.0
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        if f_increasing(mid) < target:
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo < 1e-15:
-            break
-    return 0.5 * (lo + hi)
+    return min(float(binom.cdf(k, n, p)), 1.0)
 
 
 def clopper_pearson(k: int, n: int, alpha: float = 0.01) -> tuple[float, float]:
@@ -66,10 +45,12 @@ def clopper_pearson(k: int, n: int, alpha: float = 0.01) -> tuple[float, float]:
         raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
     if not 0.0 < alpha < 1.0:
         raise ValueError(f"alpha must be in (0, 1), got {alpha}")
-    half = alpha / 2.0
-    # P(X >= k | p) = 1 - cdf(k - 1) grows with p; cdf(k | p) falls with p.
-    lower = 0.0 if k == 0 else _bisect(lambda p: 1.0 - binomial_cdf(k - 1, n, p), half)
-    upper = 1.0 if k == n else _bisect(lambda p: -binomial_cdf(k, n, p), -half)
+    from scipy.stats import binomtest
+
+    limits = binomtest(int(k), int(n)).proportion_ci(confidence_level=1.0 - alpha,
+                                                     method="exact")
+    lower = 0.0 if k == 0 else float(limits.low)
+    upper = 1.0 if k == n else float(limits.high)
     return lower, upper
 
 

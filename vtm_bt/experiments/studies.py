@@ -14,19 +14,20 @@ compares like with like; so do the baselines (``navigation.BASELINES``), one cur
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from vtm_bt.drawing.charts import line_plot
 from vtm_bt.embodiment.profiles import embodiment
-from vtm_bt.experiments.common import sample_starts
+from vtm_bt.experiments.common import confidence, count, sample_starts, setting
 from vtm_bt.experiments.navigation import (
     ALPHA,
     BASELINES,
     RunJob,
     check_baselines,
     location_spacing,
+    method_color,
+    method_label,
     min_matches,
     navigation_run,
     prepare,
@@ -37,6 +38,9 @@ from vtm_bt.experiments.stats import rate_with_limits
 from vtm_bt.world.free_space import free_space
 from vtm_bt.world.spec import Landmark, Obstacle, PathSpec, WorldSpec
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 STUDIES: dict[str, tuple[str, tuple[float, ...]]] = {
     "occlusion": ("fraction of landmarks removed", (0.0, 0.1, 0.3, 0.5)),
     "lighting": ("brightness / taught brightness", (0.6, 0.8, 1.0, 1.2, 1.4)),
@@ -44,6 +48,13 @@ STUDIES: dict[str, tuple[str, tuple[float, ...]]] = {
     "kidnapped": ("kidnapped after k steps (0: never)", (0, 3, 8, 15)),
 }
 """Study name -> (what the x axis is, default values)."""
+
+TITLES = {"occlusion": "Occlusion", "lighting": "Lighting", "moving-obstacles":
+          "Moving obstacles", "kidnapped": "Kidnapping"}
+AXES = {"lighting": "brightness (multiple of the taught brightness)",
+        "moving-obstacles": "people walking across the route (count)",
+        "kidnapped": "k: steps before the robot is kidnapped, once (never: not kidnapped)"}
+"""The figures' titles and x axes (occlusion's axis depends on the mode: ``axis_label``)."""
 
 PERSON_RADIUS = 0.25
 PERSON_SPEED = (0.15, 0.35)  # m/s
@@ -209,14 +220,38 @@ def table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def plot(result: dict[str, Any]) -> np.ndarray:
-    """Convergence rate against the study's value, with Clopper-Pearson limits."""
-    xs = result["values"]
-    series = {"convergence": (xs, result["rates"])}
-    series.update({baseline: (xs, b["rates"]) for baseline, b in
-                   result.get("baselines", {}).items()})
-    return line_plot(series,
-                     f"{result['study']}: {result['runs']} runs per value, alpha "
-                     f"{result['alpha']}", result["x"], "convergence rate",
-                     bands={"convergence": (result["ci_low"], result["ci_high"])},
-                     dashed=list(result.get("baselines", {})))
+def axis_label(result: dict[str, Any]) -> str:
+    """The x axis of a study's figure, with its unit."""
+    if result["study"] == "occlusion":
+        done = "moved 1-2 m along their wall" if result.get("mode") == "move" else "removed"
+        return f"landmarks {done} after teaching (fraction of all landmarks)"
+    return AXES.get(result["study"], result["x"])
+
+
+def plot(result: dict[str, Any]) -> Figure:
+    """Convergence rate against the study's value, with Clopper-Pearson limits as error bars,
+    one curve per method (the thesis' and each baseline)."""
+    from vtm_bt.drawing.charts import Series, legend_outside, line_plot, new_figure
+
+    xs = [float(v) for v in result["values"]]
+    series = [Series(method_label(name), xs, r["rates"], r["ci_low"], r["ci_high"],
+                     color=method_color(name), dashed=bool(name), width=1.4 if name else 2.0)
+              for name, r in [("", result), *result.get("baselines", {}).items()]]
+    gaps = np.diff(sorted(set(xs)))
+    dodge = 0.06 * (float(gaps.min()) if len(gaps) else 1.0) if len(series) > 1 else 0.0
+    labels = [f"{v:g}" for v in xs]
+    if result["study"] == "kidnapped":
+        labels = ["never" if v == 0 else label for v, label in zip(xs, labels, strict=True)]
+    fig, axes = new_figure(7.5, 4.2)
+    ax = axes[0, 0]
+    fig.suptitle(f"{TITLES.get(result['study'], result['study'])}: {setting(result)}, "
+                 f"{count(result['runs'], 'run')} per value")
+    handles = line_plot(ax, series, axis_label(result), "convergence rate\n"
+                        "(fraction of runs reaching the target)",
+                        title=f"error bars: Clopper-Pearson limits, {confidence(result['alpha'])}",
+                        limits="bars", xticks=xs, xticklabels=labels, dodge=dodge)
+    ax.title.set_fontsize("medium")
+    if len(xs) == 1:
+        ax.set_xlim(xs[0] - 1.0, xs[0] + 1.0)
+    legend_outside(fig, handles, where="bottom", columns=min(len(handles), 4), title="method")
+    return fig

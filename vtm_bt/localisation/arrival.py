@@ -2,7 +2,8 @@
 
 A target estimate says "the robot is near stored location L". The goal is the centroid of the
 target locations (metres, map frame); the distance still to go is the goal's offset from L
-along L's taught heading, the direction a robot that corrected its heading there is walking.
+along L's steering heading (``pose.theta``), the direction a robot that corrected its heading
+there is walking.
 Added to the odometry path length at the estimate, it predicts the path length at which the
 robot stands at the goal: odometry is locally accurate even when it has drifted globally.
 ``ArrivalRule`` turns a stream of estimates into "arrived" (AtTarget is its thin leaf).

@@ -2,8 +2,8 @@
 
 1. With no usable last estimate, all L locations are candidates (and every model is searched).
 2. Otherwise the l = ceil(L * fraction) locations nearest the last estimate (distance between
-   the stored poses, metres; ties to the lower index), default L/4; only their objects are
-   searched for.
+   the stored poses, metres; every location tied with the last of them too), default L/4;
+   only their objects are searched for.
 3. When one of those is a target location, the l = ceil(L * target_fraction) nearest (default
    L/2) plus every target location.
 

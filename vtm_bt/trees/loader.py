@@ -17,7 +17,7 @@ and ``ports_utils.convert_str_to_type`` for XML attribute strings. Not reused: t
 
 Nothing else is written to the py_trees blackboard: the file's ``blackboard:`` values come back in
 :attr:`LoadedTree.blackboard` for the caller to set. Leaves receive their per-run resources
-(driver, map, clock) later through ``setup(**kwargs)``.
+(``driver``, ``actuators``, ``indexed_map``) later through ``setup(**kwargs)``.
 """
 
 from __future__ import annotations

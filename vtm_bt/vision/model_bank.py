@@ -1,9 +1,9 @@
 """Every object model in one matcher index, with per-model ratio test, votes and verification.
 
 The thesis matched each frame against each model's own K-NN matcher in turn (section 4.3.2);
-that costs one search per model. Here all models' descriptors sit in one index (a FLANN KD-tree
-for float descriptors; FLANN LSH, key size 20, or brute-force Hamming for binary ones), and one
-k-nearest-neighbour search per frame serves every model.
+that costs one search per model. Here all models' descriptors sit in one index (FLANN
+randomised kd-trees for float descriptors; FLANN LSH, key size 20, or brute-force Hamming for
+binary ones), and one k-nearest-neighbour search per frame serves every model.
 
 Ratio test, per model (chosen to reproduce the thesis' per-model matchers on a merged index):
 the two nearest neighbours in a merged index are often the same physical point seen in two
