@@ -49,7 +49,8 @@ def add_experiment_parser(subparsers: Any) -> argparse.ArgumentParser:
         n.set_defaults(func=cmd_experiment)
     r = names.add_parser("replot", help="redraw the figure of saved experiment results "
                          "(--json files) without running anything")
-    r.add_argument("results", nargs="+", metavar="RESULT.json")
+    r.add_argument("results", nargs="+", metavar="RESULT.json",
+                   help="experiment result files written by --json")
     r.add_argument("-o", "--output", metavar="FIG",
                    help="the figure (.png, .svg or .pdf by its extension; default: the "
                    "result's name with .png); only with one result")
@@ -62,20 +63,30 @@ def _experiment_options() -> argparse.ArgumentParser:
     e = argparse.ArgumentParser(add_help=False)
     e.add_argument("--world", help="world file or shipped name (default: the experiment's)")
     e.add_argument("--path", help="path of the world (default: the experiment's / the only)")
-    e.add_argument("--embodiment", default="nao")
-    e.add_argument("--features", default="orb")
+    e.add_argument("--embodiment", default="nao",
+                   help="nao or pioneer: the robot and its leaf bindings (default nao)")
+    e.add_argument("--features", default="orb",
+                   help="feature backend of the taught maps, NAME or NAME:KEY=VALUE,... "
+                        "(default orb)")
     e.add_argument("--tree", help="tree file (default: trees/<embodiment>_navigate.yaml)")
     e.add_argument("--runs", type=int, help="runs (passes for experiments 1-2; per value "
                    "for studies)")
-    e.add_argument("--seed", type=int, default=0)
-    e.add_argument("--values", help="comma-separated study values")
+    e.add_argument("--seed", type=int, default=0,
+                   help="seeds the start poses, and run r (from 1) the simulator with SEED + r - 1 "
+                        "(default 0)")
+    e.add_argument("--values", help="comma-separated study values: occlusion the fraction of "
+                   "landmarks changed (0-1), lighting brightness over the taught (e.g. 0.6), "
+                   "moving-obstacles people crossing (count), kidnapped steps before the "
+                   "kidnapping (0: never)")
     e.add_argument("--mode", choices=("remove", "move"), default="remove",
                    help="occlusion: remove or move the chosen landmarks")
     e.add_argument("--baselines", default="none",
                    help="navigation and studies: comma-separated peers run on the same seeds "
                    "(most-matches, bag-of-words, bearnav), 'all' or 'none' (default: none; "
                    "'all' takes four times as long or more)")
-    e.add_argument("--max-steps", type=int)
+    e.add_argument("--max-steps", type=int,
+                   help="visual steps per run before giving up (default: three times the "
+                        "route's, plus 20)")
     e.add_argument("--workers", type=int, help="processes (default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
     e.add_argument("--json", help="write the result here")

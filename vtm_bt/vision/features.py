@@ -132,7 +132,9 @@ class KazeBackend(FeatureBackend):
         "nOctaveLayers": 4}
 
     def _create(self, params: dict[str, Param]) -> Any:
-        return cv2.xfeatures2d.KAZE_create(**params)
+        # OpenCV 4 has KAZE in the main module; OpenCV 5 moved it to xfeatures2d (contrib).
+        create = getattr(cv2, "KAZE_create", None) or cv2.xfeatures2d.KAZE_create
+        return create(**params)
 
 
 class SurfBackend(FeatureBackend):
