@@ -57,10 +57,11 @@ def test_a_wheel_installed_elsewhere_finds_its_worlds_and_trees(installed: Path,
     where = subprocess.run([str(installed / "bin" / "python"), "-c",
                             "import vtm_bt, vtm_bt.shipped as s; print(vtm_bt.__file__); "
                             "print(s.path('worlds', 'lounge')); print(s.path('trees', "
-                            "'nao_navigate'))"],
+                            "'nao_navigate')); from vtm_bt.experiments.common import "
+                            "default_tree as d; print(d('pioneer'))"],
                            cwd=tmp_path, capture_output=True, text=True, check=True).stdout
-    module, world, tree = where.split()
-    for path in (module, world, tree):  # the wheel's copies, not the checkout's
+    module, world, tree, default = where.split()
+    for path in (module, world, tree, default):  # the wheel's copies, not the checkout's
         assert Path(path).is_relative_to(installed), path
     assert vtm_bt(installed, tmp_path, "--version").startswith("vtm-bt ")
     assert "teach the shipped lounge" in vtm_bt(installed, tmp_path, "demo", "--help").lower()

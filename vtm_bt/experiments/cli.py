@@ -68,7 +68,8 @@ def _experiment_options() -> argparse.ArgumentParser:
     e.add_argument("--features", default="orb",
                    help="feature backend of the taught maps, NAME or NAME:KEY=VALUE,... "
                         "(default orb)")
-    e.add_argument("--tree", help="tree file (default: trees/<embodiment>_navigate.yaml)")
+    e.add_argument("--tree", help="tree file or shipped tree name (default: "
+                   "<embodiment>_navigate)")
     e.add_argument("--runs", type=int, help="runs (passes for experiments 1-2; per value "
                    "for studies)")
     e.add_argument("--seed", type=int, default=0,

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vtm_bt import shipped
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.jobs import teach_map
@@ -22,28 +23,18 @@ from vtm_bt.world.free_space import free_space
 from vtm_bt.world.loader import load_world
 from vtm_bt.world.spec import PathSpec, WorldSpec
 
-SHIPPED = Path(__file__).resolve().parent.parent.parent
-"""The checkout holding worlds/ and trees/."""
-
 DEFAULT_CACHE = Path.home() / ".cache" / "vtm-bt"
 START_JITTER = math.radians(20.0)
 """Random starts face the route's first direction within +-20 degrees."""
 
 
 def resolve_world(world: str | Path) -> Path:
-    """A world file, or the name of a shipped world ("lounge" -> worlds/lounge.yaml).
+    """A world file, or the name of a shipped world ("lounge"; ``vtm_bt.shipped``).
 
     Raises:
         InputError: neither a file nor a shipped world.
     """
-    candidate = Path(world)
-    if candidate.is_file():
-        return candidate
-    shipped = SHIPPED / "worlds" / f"{world}.yaml"
-    if shipped.is_file():
-        return shipped
-    names = sorted(p.stem for p in (SHIPPED / "worlds").glob("*.yaml"))
-    raise InputError("--world", None, f"a world file or one of {names}, not {str(world)!r}")
+    return shipped.resolve("worlds", world, "--world")
 
 
 def result_world(result: dict) -> Path:
@@ -77,9 +68,9 @@ def count(n: int, noun: str) -> str:
 
 
 def default_tree(embodiment: str) -> Path:
-    """The shipped navigation tree of an embodiment (trees/<embodiment>_navigate.yaml)."""
-    tree = SHIPPED / "trees" / f"{embodiment}_navigate.yaml"
-    if not tree.is_file():
+    """The shipped navigation tree of an embodiment (<embodiment>_navigate)."""
+    tree = shipped.path("trees", f"{embodiment}_navigate")
+    if tree is None:
         raise InputError("--embodiment", None, f"an embodiment with a shipped tree, not "
                          f"{embodiment!r}")
     return tree

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import cv2
 import numpy as np
 
+from vtm_bt import shipped
 from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
 from vtm_bt.experiments.common import (
     cached_map,
@@ -239,7 +240,8 @@ def prepare(world: str, path: str | None, embodiment_name: str, features: str,
     taught = load_map(map_file)
     path_spec = spec.path(taught.path)
     emb = embodiment(embodiment_name)
-    return Setup(world_file, spec, path_spec, str(tree or default_tree(embodiment_name)),
+    tree_file = shipped.resolve("trees", tree, "--tree") if tree else default_tree(embodiment_name)
+    return Setup(world_file, spec, path_spec, str(tree_file),
                  map_file, taught, embodiment_name,
                  max_steps or default_max_steps(path_spec, emb.step))
 
