@@ -143,3 +143,23 @@ def test_run_exit_code_1_when_not_reached(capsys, tmp_path, small_world_file,
     assert out.startswith("NOT REACHED (step budget spent (1 steps))")
     result = json.loads(report.read_text())
     assert (result["reached"], result["stopped"], result["steps"]) == (False, False, 1)
+
+
+def test_every_option_has_help() -> None:
+    """Every argument of every verb says what it is (units and defaults are in the texts)."""
+    import argparse
+
+    from vtm_bt.cli import build_parser
+
+    missing = []
+
+    def walk(parser: argparse.ArgumentParser, prefix: str) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{prefix} {name}")
+            elif not isinstance(action, argparse._HelpAction) and not action.help:
+                missing.append(f"{prefix} {'/'.join(action.option_strings) or action.dest}")
+
+    walk(build_parser(), "vtm-bt")
+    assert not missing, missing
