@@ -163,3 +163,14 @@ def test_every_option_has_help() -> None:
 
     walk(build_parser(), "vtm-bt")
     assert not missing, missing
+
+
+def test_unknown_path_and_negative_seed_are_input_errors(capsys, tmp_path) -> None:
+    assert main(["world", "show", "lounge", "--path", "nope", "-o", str(tmp_path / "t.png")]) == 2
+    assert "--path: world 'lounge' has no path 'nope'" in one_error_line(capsys)
+    assert not (tmp_path / "t.png").exists()
+    with pytest.raises(SystemExit) as exited:  # argparse: usage and one error line, exit 2
+        main(["teach", "lounge", "--seed", "-1", "-o", str(tmp_path / "m.vtm")])
+    assert exited.value.code == 2
+    assert "argument --seed: an integer >= 0, not '-1'" in capsys.readouterr().err
+    assert not (tmp_path / "m.vtm").exists()

@@ -75,3 +75,8 @@ def test_from_files_runs_the_session_of_vtm_bt_debug(small_world_file, small_map
     text = out.getvalue()
     assert "--- tick 2 " in text and text.rstrip().endswith("stopped.")
     assert debugger.session.closed and not debugger.session.driver.busy()
+
+
+def test_continue_with_a_bad_count_says_so(harness, small_map) -> None:
+    h, text = session(harness, small_map, "c x\nq\n")
+    assert "c takes a number of ticks, got 'x'" in text and h.session.tree.count == 0

@@ -135,6 +135,16 @@ def test_empty_and_unreadable_files() -> None:
      "    target: {center: [2, 1], radius: 1}\n", "line 9 (paths.p.locations[0])",
      "an [x, y, heading in degrees] pose"),
     ("walls: {points: [[0, 0], [1, 0]]}\n", "line 6 (walls)", "a list of walls"),
+    ("landmarks:\n  - name: p\n    box: {center: [1, 1], size: [1, 1]}\n    height: 1\n"
+     "    texture: {kind: procedural, seed: -3}\n", "line 10 (landmarks[0].texture.seed)",
+     "an integer >= 0 (got -3)"),
+    ("landmarks:\n  - name: p\n    segment: [[1, 1], [1, 1]]\n    bottom: 0\n    top: 1\n"
+     "    texture: {kind: plain}\n", "line 8 (landmarks[0].segment)",
+     "points at least 1 mm apart (points 0 and 1 are 0.0000 m apart)"),
+    ("walls:\n  - points: [[0, 0], [0, 0.0005]]\n", "line 7 (walls[0].points)",
+     "points 0 and 1 are 0.0005 m apart"),
+    ("paths:\n  p:\n    route: [[1, 1], [2, 1], [2, 1]]\n    target: {center: [2, 1], "
+     "radius: 1}\n", "line 8 (paths.p.route)", "points 1 and 2 are 0.0000 m apart"),
 ])
 def test_more_bad_snippets(snippet: str, where: str, expected: str) -> None:
     with pytest.raises(InputError) as info:

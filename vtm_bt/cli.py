@@ -19,7 +19,7 @@ from vtm_bt.errors import InputError, VtmError
 from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
-from vtm_bt.jobs import lookup, run_tree, teach_map
+from vtm_bt.jobs import lookup, run_tree, seed_argument, teach_map
 
 
 def parse_floats(text: str, n: tuple[int, ...], what: str, option: str) -> list[float]:
@@ -45,6 +45,8 @@ def cmd_world_show(args: argparse.Namespace) -> int:
     from vtm_bt.world.loader import load_world
 
     world = load_world(args.world)
+    if args.path is not None:
+        lookup(world.path, args.path, "--path")
     image = draw_top_view(world, args.path)
     write_image(args.output, image)
     print(f"top view of {world.name} written to {args.output}")
@@ -206,7 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--features", default="orb",
                    help="feature backend NAME or NAME:KEY=VALUE,... (orb, sift, kaze, surf; "
                         "default orb)")
-    t.add_argument("--seed", type=int, default=0, help="seeds the walk's noise (default 0)")
+    t.add_argument("--seed", type=seed_argument, default=0,
+                   help="seeds the walk's noise (default 0)")
     t.add_argument("-o", "--output", required=True, help="the map file to write (.vtm)")
     t.set_defaults(func=cmd_teach)
 
@@ -221,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--start", metavar="X,Y,DEG",
                    help="start pose in the world: metres, metres, degrees counter-clockwise "
                         "from +x (default: the world's start)")
-    r.add_argument("--seed", type=int, default=0,
+    r.add_argument("--seed", type=seed_argument, default=0,
                    help="seeds the simulated motion and camera noise (default 0)")
     r.add_argument("--max-steps", type=int,
                    help="visual steps before giving up (default: three times the route's, plus 20)")
@@ -241,7 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
     sv.add_argument("--listen", metavar="ADDRESS",
                     help="nao: tcp://HOST:PORT (default tcp://127.0.0.1:9559); pioneer: "
                          "HOST:PORT (default 127.0.0.1:8101)")
-    sv.add_argument("--seed", type=int, default=0, help="seeds the simulator (default 0)")
+    sv.add_argument("--seed", type=seed_argument, default=0,
+                    help="seeds the simulator (default 0)")
     sv.add_argument("--speed", type=float, default=1.0,
                     help="simulated seconds per wall second (default 1)")
     sv.set_defaults(func=cmd_serve)
@@ -251,7 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--world", required=True, help=WORLD_HELP)
     d.add_argument("--map", required=True, help="the taught map file (.vtm)")
     d.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
-    d.add_argument("--seed", type=int, default=0, help="seeds the simulator (default 0)")
+    d.add_argument("--seed", type=seed_argument, default=0,
+                   help="seeds the simulator (default 0)")
     d.set_defaults(func=cmd_debug)
 
     m = sub.add_parser("map", help="map files").add_subparsers(dest="map_verb", required=True)
@@ -288,7 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
     dm.add_argument("-o", "--output", default="vtm-bt-demo",
                     help="folder for the map, report, trace and picture (default vtm-bt-demo)")
     dm.add_argument("--features", default="orb", help="feature backend (default orb)")
-    dm.add_argument("--seed", type=int, default=1, help="seeds the simulator (default 1)")
+    dm.add_argument("--seed", type=seed_argument, default=1,
+                    help="seeds the simulator (default 1)")
     dm.set_defaults(func=cmd_demo)
     return p
 

@@ -89,7 +89,10 @@ class Debugger:
         if verb in ("s", "step"):
             self._tick(out)
         elif verb in ("c", "continue"):
-            self._continue(int(rest[0]) if rest else None, out)
+            if rest and not rest[0].isdigit():
+                out.write(f"c takes a number of ticks, got {rest[0]!r}\n")
+            else:
+                self._continue(int(rest[0]) if rest else None, out)
         elif verb in ("b", "break") and rest:
             self._break(rest[0], out)
         elif verb == "d":

@@ -6,6 +6,7 @@ file names (or already loaded specs) and return what they made.
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 from collections.abc import Callable, Mapping
@@ -42,6 +43,17 @@ def lookup(fn: Callable[[Any], Any], name: Any, option: str) -> Any:
         return fn(name)
     except KeyError as exc:
         raise InputError(option, None, str(exc.args[0])) from None
+
+
+def seed_argument(text: str) -> int:
+    """A command-line seed: an integer >= 0 (numpy's generators refuse negative ones)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"an integer >= 0, not {text!r}")
+    return value
 
 
 def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,

@@ -18,6 +18,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from vtm_bt.jobs import seed_argument
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -72,7 +74,7 @@ def _experiment_options() -> argparse.ArgumentParser:
                    "<embodiment>_navigate)")
     e.add_argument("--runs", type=int, help="runs (passes for experiments 1-2; per value "
                    "for studies)")
-    e.add_argument("--seed", type=int, default=0,
+    e.add_argument("--seed", type=seed_argument, default=0,
                    help="seeds the start poses, and run r (from 1) the simulator with SEED + r - 1 "
                         "(default 0)")
     e.add_argument("--values", help="comma-separated study values: occlusion the fraction of "

@@ -31,6 +31,7 @@ from vtm_bt.world.spec import (
 
 DEFAULT_FIELD = FieldSpec(spacing=0.25, width=0.5, lookahead=0.5)
 DEFAULT_STARTS_RADIUS = 0.3  # metres around the route's first point
+MIN_SEGMENT_M = 1e-3  # metres: consecutive wall, route or poster points closer are refused
 DEFAULT_WALL_TEXTURE = Texture(kind="plain", shade=200)
 TEXTURE_KINDS = ("plain", "procedural", "image")
 
@@ -182,7 +183,9 @@ class _Reader:
         if not (isinstance(value, int) and not isinstance(value, bool)):
             self.fail(entry, path, f"an integer (got {_shown(value)})")
         if (lo is not None and value < lo) or (hi is not None and value > hi):
-            self.fail(entry, path, f"an integer in {lo}..{hi} (got {value})")
+            bounds = f"in {lo}..{hi}" if lo is not None and hi is not None else \
+                f">= {lo}" if lo is not None else f"<= {hi}"
+            self.fail(entry, path, f"an integer {bounds} (got {value})")
         return value
 
     def string(self, entry: _Entry, path: str) -> str:
@@ -206,6 +209,16 @@ class _Reader:
             count = f"exactly {min_count}" if max_count == min_count else f"at least {min_count}"
             self.fail(entry, path, f"{count} [x, y] points (got {len(items)})")
         return np.array([self.point(item, f"{path}[{i}]") for i, item in enumerate(items)])
+
+    def no_zero_length(self, entry: _Entry, path: str, points: np.ndarray) -> None:
+        """Consecutive points at least MIN_SEGMENT_M apart (a zero-length piece has no
+        direction)."""
+        gaps = np.hypot(*np.diff(points, axis=0).T)
+        short = np.flatnonzero(gaps < MIN_SEGMENT_M)
+        if short.size:
+            i = int(short[0])
+            self.fail(entry, path, f"points at least {MIN_SEGMENT_M * 1000:g} mm apart "
+                      f"(points {i} and {i + 1} are {gaps[i]:.4f} m apart)")
 
     def pose(self, entry: _Entry, path: str) -> Pose:
         x, y, deg = self.numbers(entry, path, 3, "an [x, y, heading in degrees] pose")
@@ -251,7 +264,7 @@ class _Reader:
             name=self.string(head["name"], "world.name"),
             size=(float(size[0]), float(size[1])),
             wall_height=self.number(head["wall_height"], "world.wall_height", positive=True),
-            seed=self.integer(head["seed"], "world.seed") if "seed" in head else 0,
+            seed=self.integer(head["seed"], "world.seed", lo=0) if "seed" in head else 0,
             lighting=(self.number(head["lighting"], "world.lighting", positive=True)
                       if "lighting" in head else 1.0),
             walls=walls,
@@ -276,7 +289,8 @@ class _Reader:
             return Texture(kind="plain", shade=shade)
         if kind == "procedural":
             entries = self.mapping(entry, path, ("kind", "seed"))
-            return Texture(kind="procedural", seed=self.integer(entries["seed"], f"{path}.seed"))
+            return Texture(kind="procedural",
+                           seed=self.integer(entries["seed"], f"{path}.seed", lo=0))
         if kind == "image":
             entries = self.mapping(entry, path, ("kind", "path"))
             image = Path(self.string(entries["path"], f"{path}.path"))
@@ -305,7 +319,9 @@ class _Reader:
         entries = self.mapping(entry, path, ("points",), ("texture",))
         texture = self.texture(entries["texture"], f"{path}.texture") if "texture" in entries \
             else DEFAULT_WALL_TEXTURE
-        return Wall(points=self.points(entries["points"], f"{path}.points", 2), texture=texture)
+        points = self.points(entries["points"], f"{path}.points", 2)
+        self.no_zero_length(entries["points"], f"{path}.points", points)
+        return Wall(points=points, texture=texture)
 
     def landmark(self, entry: _Entry, path: str) -> Landmark:
         landmark = self.landmark_shape(entry, path)
@@ -331,10 +347,12 @@ class _Reader:
         if top <= bottom:
             self.fail(entries["top"], f"{path}.top",
                       f"top above bottom (top {top:g} m <= bottom {bottom:g} m)")
+        segment = self.points(entries["segment"], f"{path}.segment", 2, 2)
+        self.no_zero_length(entries["segment"], f"{path}.segment", segment)
         return Landmark(
             name=self.string(entries["name"], f"{path}.name"), kind="segment", bottom=bottom,
             top=top, texture=self.texture(entries["texture"], f"{path}.texture"),
-            segment=self.points(entries["segment"], f"{path}.segment", 2, 2))
+            segment=segment)
 
     def obstacle(self, entry: _Entry, path: str) -> Obstacle:
         present = [key for key in ("circle", "box") if _has(entry, key)]
@@ -359,6 +377,7 @@ class _Reader:
         entries = self.mapping(entry, path, ("route", "target"),
                                ("field", "locations", "starts"))
         route = self.points(entries["route"], f"{path}.route", 2)
+        self.no_zero_length(entries["route"], f"{path}.route", route)
         locations = None
         if "locations" in entries:
             poses = self.sequence(entries["locations"], f"{path}.locations",
