@@ -12,13 +12,16 @@ from vtm_bt.drivers.base import Driver
 from vtm_bt.errors import VtmError
 from vtm_bt.localisation.arrival import ArrivalRule
 from vtm_bt.localisation.estimate import (
+    BEARING,
     DEFAULT_PROPERTIES,
+    SCALES,
     Estimate,
     estimate_location,
     most_matches,
 )
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.pruning import PrunedChain
+from vtm_bt.vision.detection import PROPERTY_NAMES
 
 ESTIMATORS = ("eq4.7", "most-matches", "bag-of-words")
 """The thesis' nearest neighbour, and its two peers (``vtm_bt.localisation``)."""
@@ -69,6 +72,12 @@ class EstimateLocation(Leaf):
             self.bb.register_key(keys.FEATURES, Access.READ)
         self.prune = prune
         self.properties = tuple(properties or DEFAULT_PROPERTIES)
+        unknown = sorted(set(self.properties) - {*PROPERTY_NAMES, BEARING})
+        if unknown:
+            raise ValueError(f"properties must be among {[*PROPERTY_NAMES, BEARING]}, not "
+                             f"{unknown}")
+        if scale not in SCALES:
+            raise ValueError(f"scale must be one of {SCALES}, not {scale!r}")
         self.scale = scale
         self.min_shared = min_shared
         self.min_shared_fraction = min_shared_fraction

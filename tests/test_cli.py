@@ -31,6 +31,7 @@ def one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
     ("bad_param.yaml", ["bad_param.yaml:", "line 5", "'rang'", "did you mean 'range'"]),
     ("bad_type.yaml", ["bad_type.yaml:", "line 7", "'range'", "'far'"]),
     ("bad_method.yaml", ["bad_method.yaml:", "line 7", "'method'", "'nearest'", "bag-of-words"]),
+    ("bad_scale.yaml", ["bad_scale.yaml:", "line 6", "scale must be one of", "'lin'"]),
     ("bad_syntax.yaml", ["bad_syntax.yaml:", "line "]),
     ("cycle_a.yaml", ["cycle_b.yaml:", "cycle", "cycle_a.yaml -> cycle_b.yaml -> cycle_a.yaml"]),
 ])

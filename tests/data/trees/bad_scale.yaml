@@ -1,0 +1,7 @@
+embodiment: nao
+root:
+  sequence:
+    children:
+      - Stop: {}
+      - EstimateLocation:
+          scale: lin
