@@ -112,9 +112,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         world = world_file
     else:
         world = load_world(world_file)
-    indexed_map = map_file if isinstance(map_file, IndexedMap) else None
-    if indexed_map is not None:
-        taught = indexed_map.taught
+    if isinstance(map_file, IndexedMap):
+        taught = map_file.taught
     else:
         taught = map_file if isinstance(map_file, TaughtMap) else load_map(map_file)
     registries = lookup(with_leaf_options, leaf_options, "leaf options")
@@ -129,7 +128,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
                            **(driver_options or {}))
     else:
         start = driver.odometry()
-    indexed_map = indexed_map or IndexedMap.from_map(taught)
+    indexed_map = map_file if isinstance(map_file, IndexedMap) else IndexedMap.from_map(taught)
     trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
     wall = time.monotonic()
     try:
