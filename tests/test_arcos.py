@@ -107,9 +107,10 @@ def test_walk_moves_the_simulated_robot(server, driver, distance):
     assert after.x - before.x == pytest.approx(distance, abs=0.05 * distance + 0.002)
     assert abs(after.y - before.y) < 0.05 * distance + 0.002
     odo = driver.odometry()
-    assert odo.x == pytest.approx(0.7 + distance, abs=0.0015)  # 1 mm SIP resolution
-    sim_odo = server.sim.odometry()
-    assert (odo.x, odo.y) == pytest.approx((sim_odo.x, sim_odo.y), abs=0.0015)
+    # MOVE ends within 1 mm of the distance on the encoders; the SIP has 1 mm resolution
+    assert odo.x == pytest.approx(0.7 + distance, abs=0.0025)
+    wheels = server.encoders.pose
+    assert (odo.x, odo.y) == pytest.approx((wheels.x, wheels.y), abs=0.0015)
 
 
 def test_turn_5_degrees_by_head(server, driver):
@@ -122,13 +123,20 @@ def test_turn_5_degrees_by_head(server, driver):
 
 
 def test_ranges_read_the_walls_through_the_sonars(server, driver):
+    deadline = time.monotonic() + 2.0
+    while len(driver._sonars) < 16 and time.monotonic() < deadline:
+        time.sleep(0.05)
     ranges = driver.ranges()
-    # The fan's outermost rays (+-28.5 deg) from (0.9, 0.9) hit the north / south walls (1 cm
-    # half-thick: WALL_RADIUS) at 0.89 / sin(28.5 deg) = 1.865 m, nearer than the east wall
-    # straight ahead (2.09 m).
-    expected = (0.9 - WALL_RADIUS) / math.sin(math.radians(28.5))
+    # rangefinder_left = the nearer of sonars 2 (30 deg) and 3 (10 deg) of the P3-DX ring.
+    # Sonar 2 sits at (148, 78) mm: from (0.848, 0.978) its cone's outer ray (45 deg) meets the
+    # north wall (1 cm half-thick) after (1.79 - 0.978) / sin 45 = 1.148 m; the echo lies on
+    # the sonar's axis (30 deg), 1.1457 m from the range sensor's origin (0.2, 0) in the body.
+    echo = (1.8 - WALL_RADIUS - 0.978) / math.sin(math.radians(45.0))
+    point = (0.148 + echo * math.cos(math.radians(30.0)) - 0.2,
+             0.078 + echo * math.sin(math.radians(30.0)))
+    expected = math.hypot(*point)
     assert ranges["rangefinder_left"] == pytest.approx(expected, abs=0.002)
-    assert ranges["rangefinder_right"] == pytest.approx(expected, abs=0.002)
+    assert ranges["rangefinder_right"] == pytest.approx(expected, abs=0.002)  # symmetric
     assert set(ranges) == {"rangefinder_left", "rangefinder_right"}
 
 
@@ -210,7 +218,8 @@ def test_unreachable_robot_fails_fast():
 class _FakeRobot:
     """A TCP peer speaking just enough ARCOS: it can stay mute, send SIPs, garbage, or stop."""
 
-    def __init__(self, answer: bool = True) -> None:
+    def __init__(self, answer: bool = True, subclass: str = "p3dx-sh") -> None:
+        self.subclass = subclass
         self._listener = socket.create_server(("127.0.0.1", 0))
         self.url = f"arcos://127.0.0.1:{self._listener.getsockname()[1]}"
         self.answer = answer
@@ -236,7 +245,7 @@ class _FakeRobot:
                 cmd = codec.decode_command(data)
                 self.received.append(cmd)
                 if self.answer and len(self.received) <= 3:  # echo SYNC0-2
-                    self.conn.sendall(codec.sync2_reply("fake", "Pioneer", "p3dx")
+                    self.conn.sendall(codec.sync2_reply("fake", "Pioneer", self.subclass)
                                       if cmd.number == 2 else codec.command(cmd.number))
 
     def send(self, data: bytes) -> None:
@@ -253,7 +262,9 @@ def _connect(fake: _FakeRobot, **kw) -> ArcosDriver:
     done: list[ArcosDriver] = []
     thread = threading.Thread(target=lambda: done.append(ArcosDriver(fake.url, [], **kw)))
     thread.start()
-    time.sleep(0.3)  # handshake done; the driver waits for a first SIP
+    deadline = time.monotonic() + 3.0  # handshake, CONFIG unanswered (1 s), then OPEN
+    while codec.OPEN not in [c.number for c in fake.received[3:]] and time.monotonic() < deadline:
+        time.sleep(0.01)
     fake.send(codec.encode_sip(codec.Sip(False, x=100, y=0, theta=0)))
     thread.join(5.0)
     return done[0]
@@ -279,7 +290,8 @@ def test_garbage_and_bad_packets_on_the_link_are_survived():
     fake.send(b"\xfa\xfb\xf0" + sip)  # a header with a count running over the next SIP
     time.sleep(0.3)
     odo = drv.odometry()
-    assert (odo.x, odo.y) == (0.6, 0.2) and odo.theta == pytest.approx(math.pi / 4)
+    assert (odo.x, odo.y) == (0.6, 0.2)
+    assert odo.theta == pytest.approx(512 * 0.00153)  # p3dx-sh.p: AngleConvFactor 0.00153
     assert drv.bad_packets >= 3
     drv.close()
     fake.close()

@@ -75,7 +75,7 @@ def test_sip_round_trip_with_trailing_groups():
     sip = codec.Sip(moving=False, x=31000, y=5, theta=-2048, left_vel=-350, right_vel=420,
                     stall=0x0200, control=17, flags=0x0003, compass=90,
                     sonars=tuple((i, 300 + 500 * i) for i in range(8)), rot_vel=-125,
-                    battery_x10=1234, fault_flags=0x8001)
+                    real_battery=1234, fault_flags=0x8001)
     packet = codec.encode_sip(sip)
     assert packet[:2] == codec.HEADER and packet[2] == len(packet) - 3
     assert packet[3] == codec.SIP_STOPPED

@@ -19,7 +19,8 @@ from vtm_bt.errors import InputError, VtmError
 from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
-from vtm_bt.jobs import lookup, run_tree, seed_argument, teach_map
+from vtm_bt.jobs import lookup, positive_float, run_tree, seed_argument, teach_map
+from vtm_bt.protocols.pioneer_models import DEFAULT_MODEL, MODELS
 
 
 def parse_floats(text: str, n: tuple[int, ...], what: str, option: str) -> list[float]:
@@ -107,6 +108,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         name = args.embodiment or read_embodiment(args.tree)
         robot = lookup(embodiment, name, "--embodiment").robot
         driver = open_driver(args.driver, robot, args.camera or [])
+        if getattr(driver, "description", None):
+            print(driver.description, file=sys.stderr)
     report = run_tree(args.tree, world, args.map, driver=driver,
                       embodiment_name=args.embodiment,
                       start=parse_pose(args.start, "--start") if args.start else None,
@@ -125,13 +128,15 @@ def cmd_serve(args: argparse.Namespace) -> int:
     if args.robot == "nao":
         from vtm_bt.serve.naoqi_server import NaoqiServer
 
+        if args.model:
+            raise InputError("--model", None, "--model only with 'serve pioneer'")
         server = NaoqiServer(world, args.listen or "tcp://127.0.0.1:9559", seed=args.seed,
                              speed=args.speed)
     else:
         from vtm_bt.serve.arcos_server import ArcosServer
 
         server = ArcosServer(world, args.listen or "127.0.0.1:8101", seed=args.seed,
-                             speed=args.speed)
+                             speed=args.speed, model=args.model or DEFAULT_MODEL)
     server.start()
     print(f"serving {world.name} as a {args.robot} on {server.url}"
           + "".join(f"\n  camera: {u}" for u in getattr(server, "camera_urls", [])), flush=True)
@@ -246,8 +251,11 @@ def build_parser() -> argparse.ArgumentParser:
                          "HOST:PORT (default 127.0.0.1:8101)")
     sv.add_argument("--seed", type=seed_argument, default=0,
                     help="seeds the simulator (default 0)")
-    sv.add_argument("--speed", type=float, default=1.0,
-                    help="simulated seconds per wall second (default 1)")
+    sv.add_argument("--speed", type=positive_float, default=1.0,
+                    help="simulated seconds per wall second, above 0 (default 1)")
+    sv.add_argument("--model", choices=sorted(MODELS),
+                    help="pioneer: the Pioneer model announced and spoken, with its units and "
+                         f"sonar ring (default {DEFAULT_MODEL})")
     sv.set_defaults(func=cmd_serve)
 
     d = sub.add_parser("debug", help="step a tree tick by tick in the terminal")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -53,6 +54,17 @@ def seed_argument(text: str) -> int:
         value = -1
     if value < 0:
         raise argparse.ArgumentTypeError(f"an integer >= 0, not {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A command-line number above 0 and finite (a speed, a duration)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"a finite number above 0, not {text!r}")
     return value
 
 

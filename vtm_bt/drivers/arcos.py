@@ -1,10 +1,15 @@
 """A Pioneer over ARCOS (the P2OS/AROS client protocol of ARIA and MobileSim), cameras via OpenCV.
 
-``ArcosDriver("arcos://HOST:PORT", cameras)`` connects over TCP (MobileSim's port 8101, or
-``vtm-bt serve pioneer``); ``arcos:///dev/ttyUSB0`` over a serial port (9600 baud, the ARCOS
-default; needs the optional ``pyserial``). It syncs (SYNC0-2), sends OPEN, ENABLE 1 and the
-maximum speeds (SETV, SETRV from the robot spec), then a reader thread parses every SIP
-(resynchronising on garbage, see vtm_bt.protocols.arcos) and a PULSE goes out every 0.5 s.
+``ArcosDriver("arcos://HOST:PORT[?model=NAME]", cameras)`` connects over TCP (MobileSim's port
+8101, or ``vtm-bt serve pioneer``); ``arcos:///dev/ttyUSB0`` over a serial port (9600 baud, the
+ARCOS default; needs the optional ``pyserial``). It syncs (SYNC0-2), asks for the configuration
+packet (CONFIG, waiting up to 1 s as ARIA does), picks the robot's model (vtm_bt.protocols.
+pioneer_models: ``?model=`` first, else the configuration packet's subtype, else the SYNC2
+subclass; an unknown model is an error that lists the known ones) and says which in
+``description``; then it sends OPEN, ENABLE 1 and the maximum speeds (SETV, SETRV from the robot
+spec), a reader thread parses every SIP (resynchronising on garbage, see
+vtm_bt.protocols.arcos) and a PULSE goes out every 0.5 s. Every SIP field is read through the
+model's conversion factors (a p3dx counts 0.485 mm per position unit, a p3dx-sh 1 mm).
 
 Motion: ``walk`` sends MOVE (mm) and is done when the odometry has covered the distance (within
 3 mm) or the robot reports it stopped after moving (blocked, or a real robot's own position
@@ -13,13 +18,14 @@ is done when the SIP heading is within 1 degree of it, or likewise stopped. A ro
 reports moving is taken as done 0.5 s after the command. ``set_velocity`` sends VEL and RVEL;
 ``stop`` sends STOP.
 
-Sensors: ``odometry()`` is the SIP pose (mm -> m, angle units -> rad, the 15-bit counters
-unwrapped); ``bumped()`` any stall or bumper bit seen since the last call; ``ranges()`` maps
-the front sonars onto ``robot.ranges``: the sonars are split into as many consecutive groups as
-the robot has range sensors, sonar 0 (the leftmost) first, and each sensor (in order of
-decreasing yaw, i.e. left first) reads the nearest sonar of its group, clipped to its
-[min_range, max_range]; for the Pioneer, rangefinder_left = min(sonars 0-3), rangefinder_right
-= min(sonars 4-7) of the 8 front sonars. A sonar never read counts as max_range.
+Sensors: ``odometry()`` is the SIP pose (position units x DistConvFactor -> mm -> m, angle
+units x AngleConvFactor -> rad, the 15-bit counters unwrapped); ``bumped()`` any stall or bumper
+bit seen since the last call; ``ranges()`` maps the model's sonars onto ``robot.ranges``: each
+range sensor reads the nearest echo of the sonars whose 30-degree beam overlaps its fan (for the
+Pioneer on a P3-DX ring, rangefinder_left = sonars 2 and 3 at 30 and 10 degrees,
+rangefinder_right = sonars 4 and 5), the echo placed on the sonar's axis and measured from the
+range sensor's origin, clipped to its [min_range, max_range]. A sonar never read counts as
+max_range.
 
 Cameras: one OpenCV capture source per robot camera, in ``robot.cameras`` order: a file path
 (read frame by frame: a recorded run), a device index ("0") or a URL (an MJPEG stream); a live
@@ -34,6 +40,7 @@ for the report), ``stop()`` (it still tries to send STOP) and ``close()``, which
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import os
 import socket
@@ -42,6 +49,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
+from urllib.parse import parse_qs
 
 import cv2
 import numpy as np
@@ -49,7 +57,14 @@ import numpy as np
 from vtm_bt.errors import DriverError, InputError
 from vtm_bt.geometry import Pose
 from vtm_bt.protocols import arcos as codec
-from vtm_bt.robots import PIONEER, RobotSpec
+from vtm_bt.protocols.pioneer_models import (
+    MODELS,
+    SONAR_CONE,
+    PioneerModel,
+    SonarUnit,
+    model_named,
+)
+from vtm_bt.robots import PIONEER, RangeSensor, RobotSpec
 from vtm_bt.vision.model import Frame
 
 PULSE_PERIOD = 0.5  # seconds between PULSEs
@@ -57,6 +72,9 @@ WALK_TOLERANCE = 0.003  # metres short of a walk's distance that count as arrive
 TURN_TOLERANCE = math.radians(1.0)
 NEVER_MOVED = 0.5  # seconds after which a robot that never reported moving is done
 SERIAL_BAUD = 9600
+CONFIG_WAIT = 1.0  # seconds to wait for the configuration packet, as ARIA does
+
+log = logging.getLogger(__name__)
 
 
 class _Link(Protocol):
@@ -108,13 +126,32 @@ class _SerialLink:
         self._port.close()
 
 
-def _open_link(url: str, timeout: float) -> _Link:
-    rest = url.removeprefix("arcos://")
-    if rest.startswith("/"):
-        return _SerialLink(rest)
-    host, _, port = rest.rpartition(":")
-    if not host or not port.isdigit():
-        raise InputError("--driver", None, f"arcos://HOST:PORT or arcos:///dev/PORT, got {url!r}")
+def parse_arcos_url(url: str) -> tuple[str, str | None]:
+    """Split a driver URL into its link (``HOST:PORT`` or ``/dev/...``) and the ``?model=``.
+
+    Raises:
+        InputError: for a malformed URL, a port outside 1-65535, an unknown option or model.
+    """
+    expected = "arcos://HOST:PORT[?model=NAME] or arcos:///dev/PORT[?model=NAME]"
+    rest, _, query = url.removeprefix("arcos://").partition("?")
+    options = parse_qs(query, keep_blank_values=True) if query else {}
+    if set(options) - {"model"} or any(len(v) != 1 for v in options.values()):
+        raise InputError("--driver", None, f"{expected} (the only option is model), got {url!r}")
+    model = options["model"][0] if options else None
+    if model is not None and model.strip().lower() not in MODELS:
+        raise InputError("--driver", None, f"a model among {', '.join(MODELS)} in ?model=, "
+                                           f"got {model!r}")
+    if not rest.startswith("/"):
+        host, _, port = rest.rpartition(":")
+        if not host or not port.isdigit() or not 0 < int(port) < 65536:
+            raise InputError("--driver", None, f"{expected}, got {url!r}")
+    return rest, model
+
+
+def _open_link(link: str, timeout: float) -> _Link:
+    if link.startswith("/"):
+        return _SerialLink(link)
+    host, _, port = link.rpartition(":")
     try:
         return _SocketLink(host, int(port), timeout)
     except OSError as exc:
@@ -200,6 +237,54 @@ class _Camera:
         self._cap.release()
 
 
+def _choose_model(override: str | None, subclass: str,
+                  config: dict[str, int | str] | None) -> tuple[PioneerModel, str]:
+    """The robot's model and where it came from: ``?model=`` first, then the configuration
+    packet's subtype, then the SYNC2 subclass.
+
+    Raises:
+        DriverError: when none of them names a known model.
+    """
+    if override is not None:
+        return model_named(override), "the ?model= option"
+    told = str(config.get("subtype", "")) if config else ""
+    for name, source in ((told, "the configuration packet"), (subclass, "the handshake")):
+        if name.strip().lower() in MODELS:
+            return MODELS[name.strip().lower()], source
+    said = told or subclass or "nothing"
+    raise DriverError(f"arcos: the robot's model is {said!r}, not one the driver knows "
+                      f"({', '.join(MODELS)}); give the closest with ?model=NAME")
+
+
+def sonar_groups(model: PioneerModel, robot: RobotSpec
+                 ) -> dict[str, list[tuple[int, SonarUnit]]]:
+    """For each range sensor of ``robot``, the model's sonars whose beam (SONAR_CONE wide)
+    overlaps the sensor's fan, as (number, unit).
+
+    Raises:
+        DriverError: when a range sensor has no sonar looking into its fan.
+    """
+    groups: dict[str, list[tuple[int, SonarUnit]]] = {}
+    for sensor in robot.ranges:
+        reach = sensor.fov / 2.0 + SONAR_CONE / 2.0
+        groups[sensor.name] = [
+            (n, unit) for n, unit in enumerate(model.sonars) if unit is not None
+            and abs(math.remainder(math.radians(unit[2]) - sensor.yaw, 2.0 * math.pi)) < reach]
+        if not groups[sensor.name]:
+            raise DriverError(f"arcos: no sonar of the {model.name} looks into the fan of "
+                              f"range sensor '{sensor.name}'")
+    return groups
+
+
+def _distance_from(sensor: RangeSensor, unit: SonarUnit, echo: float) -> float:
+    """Metres from the range sensor's origin to the point a sonar (at ``unit``, in mm and
+    degrees) heard its echo, ``echo`` metres ahead of it."""
+    heading = math.radians(unit[2])
+    x = unit[0] / 1000.0 + echo * math.cos(heading)
+    y = unit[1] / 1000.0 + echo * math.sin(heading)
+    return math.hypot(x - sensor.x, y - sensor.y)
+
+
 class ArcosDriver:
     """The Driver of a robot speaking ARCOS (see the module docstring).
 
@@ -224,13 +309,13 @@ class ArcosDriver:
                                                f"got {len(cameras)}")
         self.robot = robot
         self.url = url
+        link, override = parse_arcos_url(url)
         self.timeout = timeout
         self._t0 = time.monotonic()
         self._state = threading.Lock()
         self._send_lock = threading.Lock()
         self._reader = codec.PacketReader()
-        self._odometer = codec.Odometer()
-        self._sonars: dict[int, int] = {}
+        self._sonars: dict[int, float] = {}
         self._sip: codec.Sip | None = None
         self._sip_time = 0.0
         self.sips = 0
@@ -239,9 +324,16 @@ class ArcosDriver:
         self._dead: str | None = None
         self._closing = threading.Event()
         self._cameras: list[_Camera] = []
-        self._link = _open_link(url, timeout)
+        self._link = _open_link(link, timeout)
         try:
-            self.robot_name = self._handshake()
+            self.robot_name, _, subclass = self._handshake()
+            self.config = self._request_config()
+            self.model, source = _choose_model(override, subclass, self.config)
+            self._odometer = codec.Odometer(self.model.dist_conv, self.model.angle_conv)
+            self._sonar_groups = sonar_groups(self.model, robot)
+            self.description = (f"arcos: robot {self.robot_name!r}, model {self.model.name} "
+                                f"(from {source})")
+            log.info(self.description)
             self._send(codec.command(codec.OPEN, 1))
             self._send(codec.command(codec.ENABLE, 1))
             self._send(codec.command(codec.SETV, round(robot.walk_speed * 1000)))
@@ -273,8 +365,9 @@ class ArcosDriver:
                     return packets
         return []
 
-    def _handshake(self) -> str:
-        """SYNC0, SYNC1, SYNC2 until each is echoed (ARIA's sequence); the robot's name."""
+    def _handshake(self) -> tuple[str, ...]:
+        """SYNC0, SYNC1, SYNC2 until each is echoed (ARIA's sequence); the SYNC2 echo's
+        (name, class, subclass)."""
         deadline = time.monotonic() + self.timeout
         state = codec.SYNC0
         while time.monotonic() < deadline:
@@ -288,11 +381,23 @@ class ArcosDriver:
                     state = codec.SYNC0
                     break
                 if state == codec.SYNC2:
-                    return codec.decode_sync2(data)[0]
+                    return codec.decode_sync2(data)
                 state += 1
                 break
         raise DriverError(f"arcos: no ARCOS handshake from {self.url} within "
                           f"{self.timeout:.1f} s")
+
+    def _request_config(self) -> dict[str, int | str] | None:
+        """CONFIG, and the configuration packet if it comes within CONFIG_WAIT (as ARIA
+        waits); None from a robot that sends none."""
+        self._send(codec.command(codec.CONFIG, 1))
+        deadline = time.monotonic() + min(CONFIG_WAIT, self.timeout)
+        while time.monotonic() < deadline:
+            for data in self._packets(deadline):
+                if data[:1] == bytes([codec.CONFIG_PACKET]):
+                    with contextlib.suppress(ValueError):
+                        return codec.decode_config(data)
+        return None
 
     def _wait_first_sip(self) -> None:
         deadline = time.monotonic() + self.timeout
@@ -333,7 +438,7 @@ class ArcosDriver:
             self._sip = sip
             self._sip_time = time.monotonic()
             self.sips += 1
-            self._sonars.update(sip.sonars)
+            self._sonars.update((n, r * self.model.range_conv) for n, r in sip.sonars)
             self._bumped = self._bumped or sip.stalled
             if self._goal is not None and sip.moving and self.sips > self._goal.sips_at_send:
                 self._goal.seen_moving = True
@@ -437,17 +542,16 @@ class ArcosDriver:
         return math.copysign(along, goal.amount) >= abs(goal.amount) - WALK_TOLERANCE
 
     def ranges(self) -> dict[str, float]:
-        """Each range sensor's reading from its group of front sonars, metres."""
+        """Each range sensor's reading from the sonars that look into its fan, metres (see
+        the module docstring)."""
         self._check()
-        sensors = sorted(self.robot.ranges, key=lambda s: -s.yaw)
         with self._state:
             sonars = dict(self._sonars)
-        count = max(len(sensors), max(sonars, default=-1) + 1)
-        per = max(1, count // len(sensors)) if sensors else 1
         out = {}
-        for k, sensor in enumerate(sensors):
-            group = [sonars[i] / 1000.0 for i in range(k * per, (k + 1) * per) if i in sonars]
-            reading = min(group, default=sensor.max_range)
+        for sensor in self.robot.ranges:
+            echoes = [_distance_from(sensor, unit, sonars[n] / 1000.0)
+                      for n, unit in self._sonar_groups[sensor.name] if n in sonars]
+            reading = min(echoes, default=sensor.max_range)
             out[sensor.name] = float(np.clip(reading, sensor.min_range, sensor.max_range))
         return out
 

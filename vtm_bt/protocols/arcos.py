@@ -57,12 +57,13 @@ MAX_COUNT = 249  # the byte count's ceiling: data + 2 checksum bytes
 # Client commands (command number = first data byte).
 SYNC0, SYNC1, SYNC2 = 0, 1, 2
 PULSE, OPEN, CLOSE, ENABLE = 0, 1, 2, 4
-SETV, MOVE, SETRV, VEL, HEAD, DHEAD = 6, 8, 10, 11, 12, 13
-RVEL, SONAR, STOP = 21, 28, 29
+SETA, SETV, SETO, MOVE, SETRV, VEL, HEAD, DHEAD = 5, 6, 7, 8, 10, 11, 12, 13
+CONFIG, RVEL, SETRA, SONAR, STOP, ESTOP = 18, 21, 23, 28, 29, 55
 
 ARG_INT, ARG_NINT, ARG_STR = 0x3B, 0x1B, 0x2B
 
 SIP_STOPPED, SIP_MOVING = 0x32, 0x33
+CONFIG_PACKET = 0x20  # the robot's answer to CONFIG
 
 ANGLE_UNIT = 2.0 * math.pi / 4096.0  # radians per SIP angle unit (0.001534)
 _WRAP = 0x8000  # xpos / ypos are 15-bit counters
@@ -156,9 +157,12 @@ def decode_sync2(data: bytes) -> tuple[str, ...]:
 class Sip:
     """A standard SIP, in the packet's own units (see the module docstring).
 
-    ``x`` and ``y`` are the raw 15-bit counters (mm), ``theta`` and ``control`` angle units,
-    velocities mm/s, ``battery`` 0.1 V, ``compass`` 2-degree units, ``sonars`` the new
-    (number, range mm) readings, ``rot_vel`` 0.1 deg/s (None when the SIP has no such field).
+    ``x`` and ``y`` are the raw 15-bit counters, ``theta`` and ``control`` angle units,
+    velocities wheel-velocity units, ``sonars`` the new (number, range) readings in range units
+    (the model's conversion factors turn these into mm, radians, mm/s: see pioneer_models);
+    ``battery`` and ``real_battery`` 0.1 V (ARIA reads both as tenths of a volt: 125 is
+    12.5 V), ``compass`` 2-degree units, ``rot_vel`` 0.1 deg/s (None when the SIP has no such
+    field).
     """
 
     moving: bool
@@ -177,7 +181,7 @@ class Sip:
     analog: int = 0
     digin: int = 0
     digout: int = 0
-    battery_x10: int = 1250
+    real_battery: int = 125
     charge_state: int = 0
     rot_vel: int | None = None
     fault_flags: int = 0
@@ -216,7 +220,7 @@ def encode_sip(sip: Sip) -> bytes:
         data += bytes([number & 0xFF]) + _u16(max(0, min(0xFFFF, int(rng))))
     data += _u16(sip.analog_port) + bytes([sip.analog & 0xFF, sip.digin & 0xFF,
                                           sip.digout & 0xFF])
-    data += _u16(sip.battery_x10) + bytes([sip.charge_state & 0xFF])
+    data += _u16(sip.real_battery) + bytes([sip.charge_state & 0xFF])
     data += _s16(0 if sip.rot_vel is None else sip.rot_vel) + _u16(sip.fault_flags)
     return frame(bytes(data))
 
@@ -273,7 +277,7 @@ def decode_sip(data: bytes) -> Sip:
     if c.left() > 0:
         extra.update(analog_port=c.u16(), analog=c.u8(), digin=c.u8(), digout=c.u8())
     if c.left() > 0:
-        extra["battery_x10"] = c.u16()
+        extra["real_battery"] = c.u16()
     if c.left() > 0:
         extra["charge_state"] = c.u8()
     if c.left() > 0:
@@ -284,21 +288,24 @@ def decode_sip(data: bytes) -> Sip:
                compass, sonars, **extra)  # type: ignore[arg-type]
 
 
-def angle_units(radians: float) -> int:
-    """An angle as SIP angle units, wrapped into [-2048, 2047]."""
-    units = round(radians / ANGLE_UNIT)
-    return (units + 2048) % 4096 - 2048
+def angle_units(radians: float, unit: float = ANGLE_UNIT) -> int:
+    """An angle as SIP angle units of ``unit`` radians, wrapped into [-pi, pi) first."""
+    return round(((radians + math.pi) % (2.0 * math.pi) - math.pi) / unit)
 
 
 @dataclass
 class Odometer:
     """Unwraps the 15-bit SIP position counters into a continuous odometric pose.
 
-    The first SIP's counters are read as signed 15-bit values (so a pose within +-16.38 m of
+    The first SIP's counters are read as signed 15-bit values (so a pose within 16384 units of
     the robot's origin comes out as itself); later ones add the wrapped difference, as ARIA
-    does. ``x_mm``/``y_mm`` are millimetres, ``theta`` radians (SIP thpos, absolute).
+    does. ``dist_conv`` (mm per position unit) and ``angle_conv`` (radians per angle unit) are
+    the robot model's factors; ``x_mm``/``y_mm`` are millimetres, ``theta`` radians (SIP
+    thpos, absolute, wrapped into [-pi, pi]).
     """
 
+    dist_conv: float = 1.0
+    angle_conv: float = ANGLE_UNIT
     x_mm: float = 0.0
     y_mm: float = 0.0
     theta: float = 0.0
@@ -306,13 +313,13 @@ class Odometer:
 
     def update(self, sip: Sip) -> None:
         if self._last is None:
-            self.x_mm = float(sip.x - _WRAP if sip.x >= _WRAP // 2 else sip.x)
-            self.y_mm = float(sip.y - _WRAP if sip.y >= _WRAP // 2 else sip.y)
+            self.x_mm = (sip.x - _WRAP if sip.x >= _WRAP // 2 else sip.x) * self.dist_conv
+            self.y_mm = (sip.y - _WRAP if sip.y >= _WRAP // 2 else sip.y) * self.dist_conv
         else:
-            self.x_mm += _wrapped(sip.x - self._last[0])
-            self.y_mm += _wrapped(sip.y - self._last[1])
+            self.x_mm += _wrapped(sip.x - self._last[0]) * self.dist_conv
+            self.y_mm += _wrapped(sip.y - self._last[1]) * self.dist_conv
         self._last = (sip.x, sip.y)
-        self.theta = math.remainder(sip.theta * ANGLE_UNIT, 2.0 * math.pi)
+        self.theta = math.remainder(sip.theta * self.angle_conv, 2.0 * math.pi)
 
 
 def _wrapped(delta: int) -> int:
@@ -321,6 +328,80 @@ def _wrapped(delta: int) -> int:
     if delta < -_WRAP_JUMP:
         delta += _WRAP
     return delta
+
+
+# --- the configuration packet ----------------------------------------------------------------
+
+#: The configuration packet's fields after its type byte (0x20), in order, as ARIA's
+#: ArRobotConfigPacketReader reads them: "s" a NUL-terminated string, "B"/"b" an unsigned/signed
+#: byte, "H"/"h" 2 bytes, "I" 4 bytes, little-endian. Speeds are mm/s and deg/s, accelerations
+#: mm/s^2 and deg/s^2, times ms, voltages 0.1 V.
+CONFIG_FIELDS: tuple[tuple[str, str], ...] = (
+    ("type", "s"), ("subtype", "s"), ("serial", "s"), ("four_mot", "B"),
+    ("rot_vel_top", "H"), ("trans_vel_top", "H"), ("rot_accel_top", "H"),
+    ("trans_accel_top", "H"), ("pwm_max", "H"), ("name", "s"), ("sip_cycle", "B"),
+    ("host_baud", "B"), ("aux1_baud", "B"), ("gripper", "H"), ("front_sonar", "H"),
+    ("rear_sonar", "B"), ("low_battery", "H"), ("rev_count", "H"), ("watchdog", "H"),
+    ("normal_mpacs", "B"), ("stall_val", "H"), ("stall_count", "H"), ("joy_vel", "H"),
+    ("joy_rot_vel", "H"), ("rot_vel_max", "H"), ("trans_vel_max", "H"), ("rot_accel", "H"),
+    ("rot_decel", "H"), ("rot_kp", "H"), ("rot_kv", "H"), ("rot_ki", "H"),
+    ("trans_accel", "H"), ("trans_decel", "H"), ("trans_kp", "H"), ("trans_kv", "H"),
+    ("trans_ki", "H"), ("front_bumps", "B"), ("rear_bumps", "B"), ("charger", "B"),
+    ("sonar_cycle", "B"), ("reset_baud", "B"), ("gyro_type", "B"), ("drift_factor", "h"),
+    ("aux2_baud", "B"), ("aux3_baud", "B"), ("ticks_mm", "H"), ("shutdown_volts", "H"),
+    ("firmware", "s"), ("gyro_cw", "H"), ("gyro_ccw", "H"), ("kinematics_delay", "B"),
+    ("lat_vel_top", "H"), ("lat_accel_top", "H"), ("lat_vel_max", "H"), ("lat_accel", "H"),
+    ("lat_decel", "H"), ("charge_threshold", "H"), ("pdb_port", "B"),
+    ("gyro_rate_limit", "H"), ("high_temperature_shutdown", "b"), ("power_bits", "H"),
+    ("battery_type", "B"), ("soc_low", "H"), ("soc_shutdown", "H"), ("bootloader", "s"),
+    ("config_flags", "I"), ("gyro_firmware", "h"),
+)
+_FIELD_BYTES = {"B": 1, "b": 1, "H": 2, "h": 2, "I": 4}
+
+
+def encode_config(values: dict[str, int | str]) -> bytes:
+    """The whole configuration packet; fields left out are 0 (strings empty).
+
+    Raises:
+        KeyError: for a field name that is not in CONFIG_FIELDS.
+    """
+    unknown = set(values) - {name for name, _ in CONFIG_FIELDS}
+    if unknown:
+        raise KeyError(f"unknown configuration fields {sorted(unknown)}")
+    data = bytearray([CONFIG_PACKET])
+    for name, kind in CONFIG_FIELDS:
+        value = values.get(name, "" if kind == "s" else 0)
+        if kind == "s":
+            data += str(value).encode("latin-1") + b"\0"
+        else:
+            data += int(value).to_bytes(_FIELD_BYTES[kind], "little", signed=kind.islower())
+    return frame(bytes(data))
+
+
+def decode_config(data: bytes) -> dict[str, int | str]:
+    """A configuration packet's data (type byte first) as {field: value}.
+
+    Raises:
+        ValueError: when the data is not a configuration packet or is cut short.
+    """
+    if not data or data[0] != CONFIG_PACKET:
+        raise ValueError("not a configuration packet")
+    out: dict[str, int | str] = {}
+    pos = 1
+    for name, kind in CONFIG_FIELDS:
+        if kind == "s":
+            end = data.find(b"\0", pos)
+            if end < 0:
+                raise ValueError(f"configuration packet cut short in '{name}'")
+            out[name] = data[pos:end].decode("latin-1")
+            pos = end + 1
+            continue
+        size = _FIELD_BYTES[kind]
+        if pos + size > len(data):
+            raise ValueError(f"configuration packet cut short in '{name}'")
+        out[name] = int.from_bytes(data[pos:pos + size], "little", signed=kind.islower())
+        pos += size
+    return out
 
 
 # --- resynchronising reader ------------------------------------------------------------------
