@@ -309,3 +309,42 @@ def test_load_time_of_a_realistic_map(tmp_path: Path) -> None:
     assert sum(len(m.descriptors) for m in loaded.models) == sum(
         len(m.descriptors) for m in taught.models)
     np.testing.assert_array_equal(loaded.models[399].descriptors, taught.models[399].descriptors)
+
+
+def test_a_zip_bomb_is_refused_before_its_data_is_read(saved: Path) -> None:
+    """A 400 MB keypoints array of zeros deflates to about 0.4 MB: refused from the zip
+    directory and the array header alone, before the 400 MB are read."""
+    with np.load(saved, allow_pickle=False) as npz:
+        content = {k: npz[k] for k in npz.files}
+    bomb = saved.parent / "bomb.vtm"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, array in content.items():
+            if name != "keypoints":
+                with archive.open(f"{name}.npy", "w") as member:
+                    np.lib.format.write_array(member, array)
+        with archive.open("keypoints.npy", "w", force_zip64=True) as member:
+            rows = 50_000_000  # (rows, 2) float32: 400 MB
+            np.lib.format.write_array_header_1_0(
+                member, {"descr": "<f4", "fortran_order": False, "shape": (rows, 2)})
+            zeros = bytes(1 << 24)
+            for _ in range(rows * 8 // len(zeros)):
+                member.write(zeros)
+    assert bomb.stat().st_size < 2_000_000
+    expect_error(bomb, ":keypoints:", "inflates at most 50:1")
+
+
+def test_an_array_header_that_does_not_match_its_entry_size(saved: Path) -> None:
+    with np.load(saved, allow_pickle=False) as npz:
+        content = {k: npz[k] for k in npz.files}
+    liar = saved.parent / "liar.vtm"
+    with zipfile.ZipFile(liar, "w") as archive:
+        for name, array in content.items():
+            with archive.open(f"{name}.npy", "w") as member:
+                if name == "offsets":  # claims one more row than it holds
+                    header = np.lib.format.header_data_from_array_1_0(array)
+                    header["shape"] = (len(array) + 1,)
+                    np.lib.format.write_array_header_1_0(member, header)
+                    member.write(array.tobytes())
+                else:
+                    np.lib.format.write_array(member, array)
+    expect_error(liar, ":offsets:", "its header says")

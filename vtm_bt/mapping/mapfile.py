@@ -18,6 +18,10 @@ Layout: a numpy ``.npz`` zip archive (written by ``numpy.savez``, read with
   locations, in the order the header lists them (since version 3; older maps load with no
   views, and the baselines that need them say so).
 
+Loading refuses, before reading any data, archive members that inflate more than 50:1 (numpy
+stores its arrays uncompressed; only a crafted archive does that) and members whose array
+header does not account for exactly their declared size.
+
 Saving writes a temporary file beside the target, fsyncs it and renames it over the target, so
 a crash leaves either the old map or the new one. Loading checks everything it relies on and
 reports a bad file as one InputError (file, place, what was expected).
@@ -51,6 +55,10 @@ _ZIP_MAGIC = b"PK\x03\x04"
 _ARRAYS = ("keypoints", "descriptors", "offsets")
 _VIEW_ARRAYS = ("view_keypoints", "view_descriptors", "view_offsets")
 _DESCRIPTOR_DTYPES = (np.dtype(np.float32), np.dtype(np.uint8))
+#: A member may inflate at most this much: numpy.savez stores its arrays (1:1), so only a
+#: crafted archive (a zip bomb) comes near it. Members below _SMALL bytes are not checked.
+MAX_INFLATION = 50
+_SMALL = 1 << 20
 
 
 # ----------------------------------------------------------------------------- saving
@@ -222,15 +230,43 @@ def _read_archive(source: str, path: Path) -> dict[str, np.ndarray]:
         raise InputError(source, None, "a vtm-bt map file (an .npz zip archive); "
                                        "this file is something else")
     try:
+        _check_members(source, path)
         with np.load(path, allow_pickle=False) as npz:
-            if "header" not in npz.files:
-                raise InputError(source, "header", "a 'header' entry; this zip archive is "
-                                                   "not a vtm-bt map")
             return {name: npz[name] for name in ("header", *_ARRAYS, *_VIEW_ARRAYS)
                     if name in npz.files}
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as e:
         raise InputError(source, None, f"a complete vtm-bt map file; it is truncated or "
                                        f"damaged ({e})") from None
+    except MemoryError:
+        raise InputError(source, None, "a map file that fits in memory; this one does not"
+                         ) from None
+
+
+def _check_members(source: str, path: Path) -> None:
+    """Refuse, before any data is read, members that inflate more than MAX_INFLATION times
+    or whose array header (shape and dtype) does not account for exactly their size."""
+    with zipfile.ZipFile(path) as archive:
+        members = {info.filename.removesuffix(".npy"): info for info in archive.infolist()}
+        if "header" not in members:
+            raise InputError(source, "header", "a 'header' entry; this zip archive is not a "
+                                               "vtm-bt map")
+        for name in ("header", *_ARRAYS, *_VIEW_ARRAYS):
+            info = members.get(name)
+            if info is None:
+                continue
+            if info.file_size > max(_SMALL, MAX_INFLATION * info.compress_size):
+                raise InputError(source, name, f"an array that inflates at most "
+                                 f"{MAX_INFLATION}:1; it declares {info.file_size} bytes "
+                                 f"from {info.compress_size}")
+            with archive.open(info) as member:
+                major, _ = np.lib.format.read_magic(member)
+                read = (np.lib.format.read_array_header_1_0 if major == 1
+                        else np.lib.format.read_array_header_2_0)
+                shape, _, dtype = read(member)
+                size = member.tell() + math.prod(shape) * dtype.itemsize
+            if size != info.file_size:
+                raise InputError(source, name, f"an array of {info.file_size} bytes as its "
+                                 f"zip entry declares; its header says {dtype} {shape}")
 
 
 def _decode_header(source: str, raw: np.ndarray) -> dict[str, Any]:
