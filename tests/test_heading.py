@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+import scipy.stats
 
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.arrival import distance_to_go, goal_point
@@ -61,6 +63,22 @@ def test_circular_mean_across_the_wrap() -> None:
     # A stored -175 deg and a current +175 deg differ by -10 deg, not +350.
     turn = heading_correction([det(1, math.radians(175))], stored(m1=math.radians(-175)))
     assert turn == pytest.approx(math.radians(-10))
+
+
+def test_the_circular_mean_is_scipys_to_rounding() -> None:
+    """Eq. 4.9's mean is the circular mean scipy.stats.circmean computes; the code keeps its
+    own one line (atan2 of the mean sine and cosine) because scipy's shifts the angles by pi
+    and back, which changes the last bit of the result for most inputs, and the closed loop
+    of a navigation run turns last-bit differences into other runs (see docs/method.md)."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        diffs = rng.uniform(-math.pi, math.pi, int(rng.integers(1, 12)))
+        if np.hypot(np.sin(diffs).mean(), np.cos(diffs).mean()) < 1e-3:
+            continue  # no defined mean direction
+        here = stored(**{f"m{i}": 0.0 for i in range(len(diffs))})
+        turn = heading_correction([det(i, d) for i, d in enumerate(diffs)], here)
+        reference = scipy.stats.circmean(diffs, high=math.pi, low=-math.pi)
+        assert wrap_angle(turn - reference) == pytest.approx(0.0, abs=1e-9)
 
 
 def test_fixed_step_turn() -> None:
