@@ -13,13 +13,15 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from vtm_bt import __version__, shipped
 from vtm_bt.errors import InputError, VtmError
 from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
-from vtm_bt.jobs import lookup, positive_float, run_tree, seed_argument, teach_map
+from vtm_bt.jobs import lookup, positive_float, positive_int, run_tree, seed_argument, teach_map
+from vtm_bt.outputs import OutputError, check_output
 from vtm_bt.protocols.pioneer_models import DEFAULT_MODEL, MODELS
 
 
@@ -45,6 +47,7 @@ def cmd_world_show(args: argparse.Namespace) -> int:
     from vtm_bt.drawing.topview import draw_top_view
     from vtm_bt.world.loader import load_world
 
+    check_output(args.output, "-o")
     world = load_world(args.world)
     if args.path is not None:
         lookup(world.path, args.path, "--path")
@@ -59,6 +62,7 @@ def cmd_world_view(args: argparse.Namespace) -> int:
     from vtm_bt.world.camera import Renderer, camera_view
     from vtm_bt.world.loader import load_world
 
+    check_output(args.output, "-o")
     world = load_world(args.world)
     robot = lookup(robot_spec, args.embodiment, "--embodiment")
     pose = parse_pose(args.pose, "--pose")
@@ -110,11 +114,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         driver = open_driver(args.driver, robot, args.camera or [])
         if getattr(driver, "description", None):
             print(driver.description, file=sys.stderr)
-    report = run_tree(args.tree, world, args.map, driver=driver,
-                      embodiment_name=args.embodiment,
-                      start=parse_pose(args.start, "--start") if args.start else None,
-                      seed=args.seed, max_steps=args.max_steps, report_file=args.report,
-                      plot_file=args.plot, trace_file=args.trace, display=args.display)
+    try:
+        report = run_tree(args.tree, world, args.map, driver=driver,
+                          embodiment_name=args.embodiment,
+                          start=parse_pose(args.start, "--start") if args.start else None,
+                          seed=args.seed, max_steps=args.max_steps, report_file=args.report,
+                          plot_file=args.plot, trace_file=args.trace, display=args.display)
+    except OutputError as error:  # the run is done: its result line first, then the error
+        print(result_line(error.result), flush=True)
+        raise
     print(result_line(report))
     return 0 if report["reached"] else 1
 
@@ -201,8 +209,15 @@ TREE_HELP = "a tree file (.yaml or BehaviorTree.CPP .xml), or a shipped tree's n
 EMBODIMENT_HELP = "nao or pioneer: binds the tree's leaves and picks the robot"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors on one line (no usage block) like every other error."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"vtm-bt: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="vtm-bt", description=__doc__.splitlines()[0])
+    p = _Parser(prog="vtm-bt", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = p.add_subparsers(dest="verb", required=True)
 
@@ -231,7 +246,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "from +x (default: the world's start)")
     r.add_argument("--seed", type=seed_argument, default=0,
                    help="seeds the simulated motion and camera noise (default 0)")
-    r.add_argument("--max-steps", type=int,
+    r.add_argument("--max-steps", type=positive_int,
                    help="visual steps before giving up (default: three times the route's, plus 20)")
     r.add_argument("--report", metavar="FILE", help="write the run report (JSON)")
     r.add_argument("--plot", metavar="FILE",

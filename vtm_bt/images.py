@@ -9,6 +9,8 @@ import numpy as np
 
 from vtm_bt.errors import InputError
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+
 
 def write_image(path: str | Path, image: np.ndarray) -> Path:
     """Write ``image`` (grey or BGR uint8), creating the folder.

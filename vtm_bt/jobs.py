@@ -22,11 +22,12 @@ from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import embodiment, with_leaf_options
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
-from vtm_bt.images import write_image
+from vtm_bt.images import IMAGE_SUFFIXES, write_image
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.field import training_locations
 from vtm_bt.mapping.mapfile import load_map, save_map
 from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.outputs import OutputError, check_output, write_or_keep, write_text_or_keep
 from vtm_bt.progress import Progress
 from vtm_bt.report import build_report, route_length
 from vtm_bt.runner import Session
@@ -57,6 +58,17 @@ def seed_argument(text: str) -> int:
     return value
 
 
+def positive_int(text: str) -> int:
+    """A command-line count of at least 1 (runs, steps, workers)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"an integer >= 1, not {text!r}")
+    return value
+
+
 def positive_float(text: str) -> float:
     """A command-line number above 0 and finite (a speed, a duration)."""
     try:
@@ -74,7 +86,11 @@ def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
     """Teach a path of the world with the simulated robot; write the map file if ``output``.
 
     Training locations closer than the robot's radius + 5 cm to anything solid are dropped.
+    The output path is checked before teaching; when writing it fails all the same (a full
+    disk), the map is saved in the system's temporary folder and OutputError says where.
     """
+    if output is not None:
+        check_output(output, "-o")
     world = world_file if isinstance(world_file, WorldSpec) else load_world(world_file)
     path = lookup(world.path, path_name, "--path")
     emb = lookup(embodiment, embodiment_name, "--embodiment")
@@ -92,7 +108,7 @@ def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
         progress.close()
         driver.close()
     if output is not None:
-        save_map(taught, output)
+        write_or_keep(output, lambda target: save_map(taught, target), taught)
     return taught
 
 
@@ -141,8 +157,15 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     else:
         start = driver.odometry()
     indexed_map = map_file if isinstance(map_file, IndexedMap) else IndexedMap.from_map(taught)
+    for option, output in (("--report", report_file), ("--plot", plot_file),
+                           ("--trace", trace_file)):
+        if output:
+            check_output(output, option)
+    if plot_file and Path(plot_file).suffix.lower() not in IMAGE_SUFFIXES:
+        raise InputError(plot_file, None, f"a {' or '.join(IMAGE_SUFFIXES)} file for --plot")
     trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
     wall = time.monotonic()
+    session: Session | None = None
     try:
         session = Session(loaded, driver, indexed_map, trace=trace)
         if display:
@@ -159,14 +182,28 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         if leaf_options:
             report["leaf_options"] = {leaf: dict(v) for leaf, v in leaf_options.items()}
     finally:
+        trace_error = session.recorder.write_error if session is not None else None
         if trace:
-            trace.close()
+            try:
+                trace.close()
+            except OSError as error:
+                trace_error = trace_error or error
         driver.close()
+    failures: list[OutputError] = []
+    if trace_error is not None:
+        failures.append(OutputError(trace_file or "trace", str(trace_error.strerror), report))
     if report_file:
-        Path(report_file).parent.mkdir(parents=True, exist_ok=True)
-        Path(report_file).write_text(json.dumps(report, indent=2) + "\n")
-    if plot_file and world is not None and path is not None:
-        write_image(plot_file, plot_run(world, path, taught, session.recorder))
+        try:
+            write_text_or_keep(report_file, json.dumps(report, indent=2) + "\n", report)
+        except OutputError as error:
+            failures.append(error)
+    if plot_file and world is not None and path is not None and session is not None:
+        try:
+            write_image(plot_file, plot_run(world, path, taught, session.recorder))
+        except InputError:
+            failures.append(OutputError(plot_file, "the image could not be written", report))
+    if failures:
+        raise failures[0]
     return report
 
 

@@ -105,6 +105,7 @@ class TraceRecorder:
         self.paths = node_paths(tree.root)
         self.driver = driver
         self.stream = stream
+        self.write_error: OSError | None = None  # why writing the trace stopped, if it did
         self.last: dict[str, Any] = {}
         self.true_path: list[Pose] = []
         self.odometry_path: list[Pose] = []
@@ -136,4 +137,8 @@ class TraceRecorder:
             "changed": changed,
         }
         if self.stream is not None:
-            self.stream.write(json.dumps(self.last) + "\n")
+            try:
+                self.stream.write(json.dumps(self.last) + "\n")
+            except OSError as error:  # a full disk: the run goes on, the caller reports it
+                self.write_error = error
+                self.stream = None

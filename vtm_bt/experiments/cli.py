@@ -18,7 +18,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from vtm_bt.jobs import seed_argument
+from vtm_bt.jobs import positive_int, seed_argument
+from vtm_bt.outputs import check_output, write_text_or_keep
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -72,7 +73,7 @@ def _experiment_options() -> argparse.ArgumentParser:
                         "(default orb)")
     e.add_argument("--tree", help="tree file or shipped tree name (default: "
                    "<embodiment>_navigate)")
-    e.add_argument("--runs", type=int, help="runs (passes for experiments 1-2; per value "
+    e.add_argument("--runs", type=positive_int, help="runs (passes for experiments 1-2; per value "
                    "for studies)")
     e.add_argument("--seed", type=seed_argument, default=0,
                    help="seeds the start poses, and run r (from 1) the simulator with SEED + r - 1 "
@@ -87,10 +88,10 @@ def _experiment_options() -> argparse.ArgumentParser:
                    help="navigation and studies: comma-separated peers run on the same seeds "
                    "(most-matches, bag-of-words, bearnav), 'all' or 'none' (default: none; "
                    "'all' takes four times as long or more)")
-    e.add_argument("--max-steps", type=int,
+    e.add_argument("--max-steps", type=positive_int,
                    help="visual steps per run before giving up (default: three times the "
                         "route's, plus 20)")
-    e.add_argument("--workers", type=int, help="processes (default: one per core)")
+    e.add_argument("--workers", type=positive_int, help="processes (default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
     e.add_argument("--json", help="write the result here")
     e.add_argument("--plot", help="write the figure here (.png, .svg or .pdf by the "
@@ -232,18 +233,20 @@ def cmd_replot(args: argparse.Namespace) -> int:
 def cmd_experiment(args: argparse.Namespace) -> int:
     """Run ``vtm-bt experiment``; exit 0 (the numbers are the result, not a verdict)."""
     figure = None
-    if args.plot:  # a bad extension fails now, not after the runs
+    if args.json:  # a bad path fails now, not after the runs
+        check_output(args.json, "--json", make_folder=True)
+    if args.plot:
         from vtm_bt.drawing.charts import figure_path
 
         figure = figure_path(args.plot)
+        check_output(figure, "--plot", make_folder=True)
     started = time.monotonic()
     result, table, plot = run_experiment(args)
     result["wall_time_s"] = round(time.monotonic() - started, 1)
     print(table(result))
     print(f"{args.name} took {result['wall_time_s']:.1f} s")
     if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result, indent=2) + "\n")
+        write_text_or_keep(args.json, json.dumps(result, indent=2) + "\n", result)
         print(f"results written to {args.json}")
     if figure is not None:
         written = write_figure(plot, result, figure)

@@ -22,14 +22,16 @@ Loading refuses, before reading any data, archive members that inflate more than
 stores its arrays uncompressed; only a crafted archive does that) and members whose array
 header does not account for exactly their declared size.
 
-Saving writes a temporary file beside the target, fsyncs it and renames it over the target, so
-a crash leaves either the old map or the new one. Loading checks everything it relies on and
-reports a bad file as one InputError (file, place, what was expected).
+Saving writes a temporary file beside the target (``.NAME.PID.HEX.tmp``), fsyncs it and renames
+it over the target, so a crash leaves either the old map or the new one; the next save of the
+same file removes the temporary files of saves whose process is gone. Loading checks everything
+it relies on and reports a bad file as one InputError (file, place, what was expected).
 """
 
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import math
 import os
@@ -131,6 +133,26 @@ def _fsync_folder(folder: Path) -> None:
         os.close(fd)
 
 
+def _remove_stale_temporaries(path: Path) -> None:
+    """Delete the temporary files of earlier saves of ``path`` whose process is gone (killed
+    while writing); those of a save still running are left alone."""
+    for stale in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        pid = stale.name[len(path.name) + 2:].split(".")[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            with contextlib.suppress(OSError):
+                stale.unlink()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # it exists, but belongs to someone else
+        return True
+    return True
+
+
 def save_map(taught: TaughtMap, path: str | Path) -> None:
     """Write a taught map atomically (temporary file in the same folder, fsync, rename).
 
@@ -148,7 +170,8 @@ def save_map(taught: TaughtMap, path: str | Path) -> None:
     arrays.update(_arrays_out([(f"location {loc.index} view {j}", v.keypoints, v.descriptors)
                                for loc in taught.locations for j, v in enumerate(loc.views)],
                               "view_"))
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    _remove_stale_temporaries(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     try:
         with open(tmp, "xb") as f:
             np.savez(f, header=np.frombuffer(header, dtype=np.uint8), **arrays)
