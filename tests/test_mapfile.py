@@ -282,7 +282,7 @@ def test_bad_header_entries(saved: Path) -> None:
                  "missing")
     expect_error(broken(lambda h: h["locations"][2].update(index=5)), ":locations[2].index:")
     expect_error(broken(lambda h: h["locations"][0].update(view="north")),
-                 ":locations[0].view:", "a number")
+                 ":locations[0].view:", "a finite number")
     expect_error(broken(lambda h: h["locations"][1]["views"][2].pop("pitch")),
                  ":locations[1].views[2].pitch:", "missing")
     expect_error(broken(lambda h: h["locations"][2]["views"].pop()), ":view_offsets:",
@@ -348,3 +348,17 @@ def test_an_array_header_that_does_not_match_its_entry_size(saved: Path) -> None
                 else:
                     np.lib.format.write_array(member, array)
     expect_error(liar, ":offsets:", "its header says")
+
+
+def test_a_crafted_header_with_nan_or_empty_images_is_refused(saved: Path) -> None:
+    def nan_pose(header):
+        header["locations"][0]["pose"] = [float("nan"), 0.0, 0.0]
+
+    rewrite(saved, nan_pose)
+    expect_error(saved, ":locations[0].pose:", "3 finite numbers")
+
+    def empty_image(header):
+        header["models"][0]["image_size"] = [0, 0]
+
+    rewrite(saved, empty_image)
+    expect_error(saved, ":models[0].image_size:", "at least 1 px")

@@ -165,7 +165,8 @@ def save_map(taught: TaughtMap, path: str | Path) -> None:
         OSError: the folder is not writable; the old map, if any, is left as it was.
     """
     path = Path(path)
-    header = json.dumps(_header_out(taught), separators=(",", ":")).encode("utf-8")
+    header = json.dumps(_header_out(taught), separators=(",", ":"),
+                        allow_nan=False).encode("utf-8")
     arrays = _arrays_out([(f"model {m.id}", m.keypoints, m.descriptors) for m in taught.models])
     arrays.update(_arrays_out([(f"location {loc.index} view {j}", v.keypoints, v.descriptors)
                                for loc in taught.locations for j, v in enumerate(loc.views)],
@@ -192,13 +193,14 @@ def _is_int(v: Any) -> bool:
 
 
 def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
+    """A finite JSON number (not a boolean, not NaN or infinity)."""
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
 _KINDS: dict[str, Callable[[Any], bool]] = {
     "a string": lambda v: isinstance(v, str),
     "an integer": _is_int,
-    "a number": _is_number,
+    "a finite number": _is_number,
     "true or false": lambda v: isinstance(v, bool),
     "a list": lambda v: isinstance(v, list),
     "an object": lambda v: isinstance(v, dict),
@@ -226,7 +228,8 @@ class _Header:
     def numbers(self, obj: dict[str, Any], key: str, count: int, where: str) -> list[float]:
         values = self.get(obj, key, "a list", where)
         if len(values) != count or not all(_is_number(v) for v in values):
-            raise self.fail(f"{where}.{key}", f"a list of {count} numbers, found {values!r:.60}")
+            raise self.fail(f"{where}.{key}",
+                            f"a list of {count} finite numbers, found {values!r:.60}")
         return [float(v) for v in values]
 
     def items(self, obj: dict[str, Any], key: str, where: str = "") -> list[dict[str, Any]]:
@@ -341,11 +344,14 @@ def _models_in(h: _Header, entries: list[dict[str, Any]],
         if h.get(entry, "id", "an integer", where) != i:
             raise h.fail(f"{where}.id", f"{i} (models are numbered in order)")
         width, height = h.numbers(entry, "image_size", 2, where)
+        if not (width >= 1 and height >= 1):
+            raise h.fail(f"{where}.image_size", f"a width and a height of at least 1 px, "
+                                               f"found [{width:g}, {height:g}]")
         a, b = int(off[i]), int(off[i + 1])
         models.append(ObjectModel(
             id=i, keypoints=arrays["keypoints"][a:b], descriptors=arrays["descriptors"][a:b],
             image_size=(int(width), int(height)), pose=h.pose(entry, where),
-            camera_yaw=math.radians(h.get(entry, "camera_yaw", "a number", where))))
+            camera_yaw=math.radians(h.get(entry, "camera_yaw", "a finite number", where))))
     return tuple(models)
 
 
@@ -357,13 +363,13 @@ def _detection_in(h: _Header, entry: dict[str, Any], where: str, models: int) ->
     x0, y0, x1, y1 = h.numbers(entry, "box", 4, where)
     return Detection(
         model=model, matches=h.get(entry, "matches", "an integer", where), centroid=(cx, cy),
-        body_x=math.radians(h.get(entry, "body_x", "a number", where)),
-        body_y=math.radians(h.get(entry, "body_y", "a number", where)),
-        cov_x=float(h.get(entry, "cov_x", "a number", where)),
-        cov_y=float(h.get(entry, "cov_y", "a number", where)),
-        cov_xy=float(h.get(entry, "cov_xy", "a number", where)),
+        body_x=math.radians(h.get(entry, "body_x", "a finite number", where)),
+        body_y=math.radians(h.get(entry, "body_y", "a finite number", where)),
+        cov_x=float(h.get(entry, "cov_x", "a finite number", where)),
+        cov_y=float(h.get(entry, "cov_y", "a finite number", where)),
+        cov_xy=float(h.get(entry, "cov_xy", "a finite number", where)),
         box=(x0, y0, x1, y1), views=h.get(entry, "views", "an integer", where),
-        time=float(h.get(entry, "time", "a number", where)),
+        time=float(h.get(entry, "time", "a finite number", where)),
         camera=h.get(entry, "camera", "a string", where))
 
 
@@ -377,8 +383,8 @@ def _views_in(h: _Header, entry: dict[str, Any], where: str, arrays: dict[str, n
         a, b = int(off[row]), int(off[row + 1])
         views.append(ViewFeatures(
             camera=h.get(v, "camera", "a string", place),
-            yaw=math.radians(h.get(v, "yaw", "a number", place)),
-            pitch=math.radians(h.get(v, "pitch", "a number", place)),
+            yaw=math.radians(h.get(v, "yaw", "a finite number", place)),
+            pitch=math.radians(h.get(v, "pitch", "a finite number", place)),
             keypoints=arrays["view_keypoints"][a:b],
             descriptors=arrays["view_descriptors"][a:b]))
     return tuple(views)
@@ -409,7 +415,7 @@ def _locations_in(h: _Header, header: dict[str, Any], models: int,
                 raise h.fail(f"{where}.detections[{j}].model",
                              f"one detection per model, model {detection.model} comes twice")
             detections[detection.model] = detection
-        view = (math.radians(h.get(entry, "view", "a number", where)) if "view" in entry
+        view = (math.radians(h.get(entry, "view", "a finite number", where)) if "view" in entry
                 else None)
         views = _views_in(h, entry, where, arrays, first) if with_views else ()
         first += len(views)
