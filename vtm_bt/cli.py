@@ -111,6 +111,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 
         name = args.embodiment or read_embodiment(args.tree)
         robot = lookup(embodiment, name, "--embodiment").robot
+        if args.driver.startswith("arcos://") and robot.cameras and not args.camera:
+            raise InputError("--camera", None, f"one --camera per camera of the {robot.name} "
+                             f"({', '.join(m.name for m in robot.cameras)}) for an arcos:// "
+                             "driver")
         driver = open_driver(args.driver, robot, args.camera or [])
         if getattr(driver, "description", None):
             print(driver.description, file=sys.stderr)
@@ -118,7 +122,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         report = run_tree(args.tree, world, args.map, driver=driver,
                           embodiment_name=args.embodiment,
                           start=parse_pose(args.start, "--start") if args.start else None,
-                          seed=args.seed, max_steps=args.max_steps, report_file=args.report,
+                          seed=args.seed, max_steps=args.max_steps, max_time=args.max_time,
+                          report_file=args.report,
                           plot_file=args.plot, trace_file=args.trace, display=args.display)
     except OutputError as error:  # the run is done: its result line first, then the error
         print(result_line(error.result), flush=True)
@@ -248,6 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seeds the simulated motion and camera noise (default 0)")
     r.add_argument("--max-steps", type=positive_int,
                    help="visual steps before giving up (default: three times the route's, plus 20)")
+    r.add_argument("--max-time", type=positive_float, default=3600.0, metavar="SECONDS",
+                   help="seconds on the robot's clock (simulated seconds in the simulator) "
+                        "before giving up (default 3600)")
     r.add_argument("--report", metavar="FILE", help="write the run report (JSON)")
     r.add_argument("--plot", metavar="FILE",
                    help="draw the run over the world's top view (PNG; needs --world)")

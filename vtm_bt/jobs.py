@@ -34,7 +34,7 @@ from vtm_bt.runner import Session
 from vtm_bt.teaching import route_poses, teach
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.vision.features import parse_backend
-from vtm_bt.world.free_space import free_space
+from vtm_bt.world.free_space import clearance, free_space
 from vtm_bt.world.loader import load_world
 from vtm_bt.world.spec import PathSpec, WorldSpec
 
@@ -116,6 +116,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              map_file: str | Path | TaughtMap | IndexedMap, *, driver: Driver | None = None,
              embodiment_name: str | None = None,
              start: Pose | None = None, seed: int = 0, max_steps: int | None = None,
+             max_time: float = 3600.0,
              report_file: str | Path | None = None, plot_file: str | Path | None = None,
              trace_file: str | Path | None = None, display: bool = False,
              driver_options: dict[str, Any] | None = None,
@@ -130,6 +131,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
             run after run).
         driver: a robot driver (NAOqi, ARCOS); None runs the simulator on ``world_file``.
         max_steps: visual steps before giving up; None: three times the steps of the route.
+        max_time: seconds on the driver's clock (simulated seconds) before giving up.
         driver_options: extra SimDriver arguments (``lighting``, ``camera_noise``).
         on_tick: called after every tick with the session (experiments use it to kidnap the
             robot or change the world mid-run).
@@ -147,10 +149,12 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     registries = lookup(with_leaf_options, leaf_options, "leaf options")
     loaded = load_tree(tree_file, registries, embodiment_name)
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
+    _check_map_fits(taught, map_file, world, emb.name)
     path = lookup(world.path, taught.path, "map path") if world is not None else None
     if driver is None:
         if world is None:
             raise InputError("--world", None, "a world file to simulate (or a --driver URL)")
+        _check_start(world, start, emb.robot.radius)
         start = start or world.start
         driver = SimDriver(world, emb.robot, seed=seed, start=start,
                            **(driver_options or {}))
@@ -172,7 +176,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
             session.tree.add_post_tick_handler(_display_tick)
         if on_tick:
             session.tree.add_post_tick_handler(lambda _tree: on_tick(session))
-        outcome = session.run(max_steps=max_steps or step_budget(path, emb.step))
+        outcome = session.run(max_steps=max_steps or step_budget(path, emb.step),
+                              max_time=max_time)
         report = build_report(outcome, driver, path, taught, start, embodiment=emb.name,
                               tree=tree_file,
                               world=(world.source or world.name) if world else "-",
@@ -205,6 +210,34 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     if failures:
         raise failures[0]
     return report
+
+
+def _check_map_fits(taught: TaughtMap, map_file: object, world: WorldSpec | None,
+                    embodiment_name: str) -> None:
+    """Refuse a map taught on another world, or with another embodiment than the tree's."""
+    source = str(map_file) if isinstance(map_file, str | Path) else "the map"
+    if world is not None and taught.world != world.name:
+        raise InputError(source, "header.world", f"a map of world '{world.name}'; this one was "
+                         f"taught on '{taught.world}' (teach this world first)")
+    if taught.embodiment != embodiment_name:
+        raise InputError(source, "header.embodiment", f"a map taught with the "
+                         f"{embodiment_name}, as the tree runs; this one was taught with the "
+                         f"{taught.embodiment} (teach with --embodiment {embodiment_name})")
+
+
+def _check_start(world: WorldSpec, start: Pose | None, radius: float) -> None:
+    """Refuse a start the robot cannot stand on: outside the world or overlapping something
+    solid (its centre nearer than ``radius`` metres to a wall, box or obstacle)."""
+    pose = start or world.start
+    source, place = ("--start", None) if start else (world.source or world.name, "start")
+    width, height = world.size
+    if not (0.0 <= pose.x <= width and 0.0 <= pose.y <= height):
+        raise InputError(source, place, f"a start inside the {width:g} x {height:g} m world, "
+                         f"got ({pose.x:g}, {pose.y:g})")
+    gap = clearance(world, pose.x, pose.y)
+    if gap < radius:
+        raise InputError(source, place, f"a start at least {radius:g} m (the robot's radius) "
+                         f"from walls and obstacles; ({pose.x:g}, {pose.y:g}) is {gap:.2f} m")
 
 
 def step_budget(path: PathSpec | None, step: float) -> int:
