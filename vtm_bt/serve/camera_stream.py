@@ -4,19 +4,59 @@
 ``GET /<camera>.jpg`` answers the latest frame once. Frames come from a ``grab`` callable
 (camera name -> image) run by one render thread at ``fps`` frames per second, and only while
 some client is streaming, so an idle server costs nothing.
+
+Abusive clients cost little too: a request must arrive within ``REQUEST_TIMEOUT`` seconds and a
+stream that stops reading for as long is dropped; at most ``MAX_CLIENTS`` connections are served
+at once (one thread each), and further ones are answered 503 and closed at once.
 """
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from collections.abc import Callable, Sequence
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
 
 import cv2
 import numpy as np
 
 BOUNDARY = "vtmbtframe"
+REQUEST_TIMEOUT = 5.0  # wall seconds for a request to arrive, or a frame to be taken
+MAX_CLIENTS = 16  # connections served at once
+_BUSY = (b"HTTP/1.0 503 Service Unavailable\r\nContent-Length: 0\r\nConnection: close\r\n"
+         b"\r\n")
+
+
+class _BoundedServer(ThreadingHTTPServer):
+    """ThreadingHTTPServer with at most ``max_clients`` connections (threads) at a time."""
+
+    daemon_threads = True
+    request_queue_size = 64  # the listen backlog: refusals are quick, let them queue
+
+    def __init__(self, address: tuple[str, int], handler: type[BaseHTTPRequestHandler],
+                 max_clients: int) -> None:
+        super().__init__(address, handler)
+        self._slots = threading.BoundedSemaphore(max_clients)
+
+    def process_request(self, request: Any, client_address: Any) -> None:
+        if not self._slots.acquire(blocking=False):
+            with contextlib.suppress(OSError):
+                request.sendall(_BUSY)
+            self.shutdown_request(request)
+            return
+        try:
+            super().process_request(request, client_address)
+        except BaseException:
+            self._slots.release()
+            raise
+
+    def process_request_thread(self, request: Any, client_address: Any) -> None:
+        try:
+            super().process_request_thread(request, client_address)
+        finally:
+            self._slots.release()
 
 
 class MjpegServer:
@@ -29,11 +69,14 @@ class MjpegServer:
         host, port: where to listen (port 0: any free port).
         fps: render rate while a client streams, frames per second.
         quality: JPEG quality, 0-100.
+        max_clients: connections served at once.
+        request_timeout: wall seconds for a request to arrive or a streamed frame to be taken.
     """
 
     def __init__(self, names: Sequence[str], grab: Callable[[], dict[str, np.ndarray]],
                  host: str = "127.0.0.1", port: int = 0, fps: float = 10.0,
-                 quality: int = 90) -> None:
+                 quality: int = 90, max_clients: int = MAX_CLIENTS,
+                 request_timeout: float = REQUEST_TIMEOUT) -> None:
         self.names = list(names)
         self._grab = grab
         self._period = 1.0 / fps
@@ -43,8 +86,8 @@ class MjpegServer:
         self._cond = threading.Condition()
         self._viewers = 0
         self._closed = threading.Event()
-        self._httpd = ThreadingHTTPServer((host, port), _handler(self))
-        self._httpd.daemon_threads = True
+        self.request_timeout = request_timeout
+        self._httpd = _BoundedServer((host, port), _handler(self), max_clients)
         self.frames_rendered = 0
         self._threads: list[threading.Thread] = []
 
@@ -124,6 +167,8 @@ class MjpegServer:
 
 def _handler(server: MjpegServer) -> type[BaseHTTPRequestHandler]:
     class Handler(BaseHTTPRequestHandler):
+        timeout = server.request_timeout  # the socket's: a slow request or reader ends
+
         def log_message(self, format: str, *args: object) -> None:  # noqa: A002 - quiet
             return
 
@@ -138,7 +183,7 @@ def _handler(server: MjpegServer) -> type[BaseHTTPRequestHandler]:
                     self._single(name)
                 else:
                     self._stream(name)
-            except (BrokenPipeError, ConnectionResetError):
+            except OSError:  # the client went away, or stopped reading (timeout)
                 pass
             finally:
                 server._viewer(-1)
