@@ -1,14 +1,17 @@
 """NaoqiDriver against the simulator served over NAOqi on loopback (qi sessions in the test),
-and the faults: an unreachable port, a server that closes, hangs or is killed mid-run."""
+its sensor cache (reads without a remote call, latched bumps, busy() until the final pose is
+read), and the faults: an unreachable port, a server that closes, hangs or is killed mid-run."""
 
 from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -20,7 +23,7 @@ from py_trees.common import Status
 qi = pytest.importorskip("qi")
 
 from vtm_bt.drivers.base import wait_until_idle  # noqa: E402
-from vtm_bt.drivers.naoqi import NaoqiDriver, parse_naoqi_url  # noqa: E402
+from vtm_bt.drivers.naoqi import POLL_PERIOD, NaoqiDriver, parse_naoqi_url  # noqa: E402
 from vtm_bt.drivers.sim import SimDriver  # noqa: E402
 from vtm_bt.errors import DriverError, InputError  # noqa: E402
 from vtm_bt.jobs import run_tree, teach_map  # noqa: E402
@@ -35,6 +38,7 @@ SPEED = 30.0  # simulated seconds per wall second in the served simulator
 TIMEOUT = 2.0  # the driver's call timeout, wall seconds (NaoqiDriver's default)
 MARGIN = 0.5  # wall seconds allowed past a timeout: the driver's 50 ms wait slices and the rest
 POLL = 0.002  # wall seconds between two polls of a condition
+READ_BOUND = 0.02  # wall seconds a cached read may take ("a few ms"; on 2 shared cores)
 
 
 def driver_url(server: NaoqiServer) -> str:
@@ -89,6 +93,28 @@ def wait_until(condition: Callable[[], bool], timeout: float, what: str) -> None
         if time.monotonic() > deadline:
             pytest.fail(f"{what}: not within {timeout:.2f} s")
         time.sleep(POLL)
+
+
+def read_until_lost(driver: NaoqiDriver, bound: float) -> tuple[DriverError, float, float]:
+    """Call every cached read in turn until one raises DriverError; (the error, wall s until
+    it, the slowest read that answered, wall s). Fails the test after ``bound`` wall s."""
+    started = time.monotonic()
+    slowest = 0.0
+    while True:
+        for read in (driver.busy, driver.ranges, driver.odometry, driver.head, driver.bumped):
+            called = time.monotonic()
+            try:
+                read()
+            except DriverError as error:
+                return error, time.monotonic() - started, slowest
+            slowest = max(slowest, time.monotonic() - called)
+        if time.monotonic() - started > bound:
+            pytest.fail(f"no DriverError within {bound:.2f} s")
+        time.sleep(POLL)
+
+
+def pollers() -> list[threading.Thread]:
+    return [t for t in threading.enumerate() if t.name == "naoqi-poller"]
 
 
 def let_simulated_time_pass(server: NaoqiServer, seconds: float) -> None:
@@ -199,6 +225,65 @@ def test_set_velocity_drives_until_stop(server: NaoqiServer, driver: NaoqiDriver
     assert server.sim.true_pose() == stopped
 
 
+# --- the sensor cache ------------------------------------------------------------------------
+
+def test_a_bump_between_two_polls_is_latched_until_read(
+        server: NaoqiServer, driver: NaoqiDriver, monkeypatch: pytest.MonkeyPatch) -> None:
+    hit = threading.Event()
+
+    def bump_once() -> bool:  # the simulator's contacts, read by the served robot's clock
+        if hit.is_set():
+            return False
+        hit.set()
+        return True
+
+    assert driver.bumped() is False
+    monkeypatch.setattr(server.sim, "bumped", bump_once)
+    wait_until(hit.is_set, TIMEOUT, "the bump")
+    polls = driver.polls
+    # One of these polls reads the bumper pressed (reading it releases the served bumper),
+    # the later ones read it released: the driver still reports the bump, once.
+    wait_until(lambda: driver.polls >= polls + 3, TIMEOUT, "three more polls")
+    assert driver.bumped() is True
+    assert driver.bumped() is False
+
+
+def test_busy_from_the_sent_command_and_the_final_pose_read_once_idle(
+        server: NaoqiServer) -> None:
+    # No periodic poll during the test: only a motion's end (or a stop) brings a new reading.
+    driver = NaoqiDriver(driver_url(server), timeout=TIMEOUT, poll_period=60.0)
+    try:
+        polls = driver.polls
+        start = driver.odometry()
+        driver.walk(0.5)  # 5 simulated s
+        assert driver.busy()  # from the walk's future: the cached moveIsActive predates it
+        assert driver.polls == polls
+        wait_until_idle(driver, timeout=5.0, period=POLL)
+        assert driver.polls > polls  # the walk's end woke the poller
+        assert driver.odometry() == server.sim.odometry()
+        assert driver.odometry().x - start.x == pytest.approx(0.5, abs=1e-6)
+        driver.turn(-0.3)
+        assert driver.busy()
+        wait_until_idle(driver, timeout=5.0, period=POLL)
+        assert driver.odometry() == server.sim.odometry()
+        driver.set_head(0.4, -0.2)
+        assert driver.busy()
+        wait_until_idle(driver, timeout=5.0, period=POLL)
+        assert driver.head() == pytest.approx(server.sim.head())
+        assert driver.head() == pytest.approx((0.4, -0.2))
+        before = driver.odometry()
+        driver.walk(1.0)  # 10 simulated s, stopped on the way
+        let_simulated_time_pass(server, 3.0)
+        driver.stop()
+        wait_until_idle(driver, timeout=5.0, period=POLL)
+        after = driver.odometry()
+        assert after == server.sim.odometry()
+        assert 0.1 < math.hypot(after.x - before.x, after.y - before.y) < 0.9
+    finally:
+        driver.close()
+    assert not pollers()
+
+
 # --- faults ----------------------------------------------------------------------------------
 
 def test_unreachable_port_is_one_clear_error_quickly() -> None:
@@ -211,19 +296,22 @@ def test_unreachable_port_is_one_clear_error_quickly() -> None:
     assert "no answer within" not in str(err.value)
 
 
-def test_server_closed_mid_walk_fails_the_next_call_within_two_seconds(
+def test_server_closed_mid_walk_fails_the_calls_within_two_seconds(
         server: NaoqiServer, driver: NaoqiDriver) -> None:
     driver.walk(1.0)  # 10 simulated s
     assert driver.busy()
     server.close()
-    started = time.monotonic()
-    # The closed connection fails the call; it is not waited out (that takes TIMEOUT or more).
-    with pytest.raises(DriverError, match=r"naoqi: ALMotion\.\w+ failed"):
-        driver.busy()
-    assert time.monotonic() - started < TIMEOUT
+    # The closed connection fails the poll (or the walk's future); it is not waited out (that
+    # takes TIMEOUT or more). Until the driver has seen it, the reads answer from the cache.
+    error, elapsed, slowest = read_until_lost(driver, TIMEOUT)
+    assert "failed" in str(error) and str(error).startswith("naoqi: ")
+    assert elapsed < TIMEOUT and slowest < READ_BOUND
+    with pytest.raises(DriverError, match="failed"):
+        driver.capture()
 
 
-def test_a_hung_robot_times_out_once_then_fails_at_once(small_world_file: Path) -> None:
+def test_a_hung_robot_is_read_from_the_cache_then_fails_within_the_timeout(
+        small_world_file: Path) -> None:
     timeout = 1.0
     process, url = serve_process(small_world_file)
     try:
@@ -231,15 +319,21 @@ def test_a_hung_robot_times_out_once_then_fails_at_once(small_world_file: Path) 
         driver.walk(0.5)
         os.kill(process.pid, signal.SIGSTOP)  # the robot stops answering, the socket stays up
         wait_stopped(process, TIMEOUT)
+        # No read waits on the silent robot: they answer from the cache until the poll sent
+        # last before the hang has gone unanswered for `timeout`.
+        error, elapsed, slowest = read_until_lost(driver, timeout + MARGIN)
+        assert slowest < READ_BOUND
+        assert timeout - 2 * POLL_PERIOD <= elapsed < timeout + MARGIN
+        message = r"naoqi: \w+\.\w+ timed out after 1\.0 s"
+        assert re.fullmatch(message, str(error))
         started = time.monotonic()
-        with pytest.raises(DriverError, match=r"naoqi: ALMotion.moveIsActive timed out after 1.0"):
-            driver.busy()
-        assert timeout <= time.monotonic() - started < timeout + MARGIN
-        started = time.monotonic()
-        with pytest.raises(DriverError, match="timed out"):
-            driver.capture()
-        driver.close()  # stop sent without waiting, nothing released
+        for read in (driver.busy, driver.ranges, driver.head, driver.bumped, driver.capture):
+            with pytest.raises(DriverError, match=re.escape(str(error))):
+                read()
+        driver.odometry()  # a call has failed: the last reading, for the report
+        driver.close()  # stop sent without waiting, poller ended, nothing released
         assert time.monotonic() - started < timeout  # no call waited (that takes timeout)
+        assert not pollers()
     finally:
         os.kill(process.pid, signal.SIGCONT)
         process.kill()
