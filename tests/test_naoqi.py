@@ -286,6 +286,13 @@ def test_busy_from_the_sent_command_and_the_final_pose_read_once_idle(
 
 # --- faults ----------------------------------------------------------------------------------
 
+@pytest.mark.parametrize("listen", ["tcp://127.0.0.1:99999", "127.0.0.1:9559", "tcp://:9559",
+                                    "tcp://127.0.0.1:port"])
+def test_serving_on_a_bad_address_is_refused(small_world: WorldSpec, listen: str) -> None:
+    with pytest.raises(InputError, match="--listen: tcp://HOST:PORT with a port in 0-65535"):
+        NaoqiServer(small_world, listen)
+
+
 def test_unreachable_port_is_one_clear_error_quickly() -> None:
     port = free_port()
     started = time.monotonic()

@@ -21,6 +21,7 @@ import threading
 import time
 from collections.abc import Callable
 from typing import Any
+from urllib.parse import urlsplit
 
 import cv2
 import numpy as np
@@ -393,11 +394,20 @@ class NaoqiServer:
 
     Raises:
         DriverError: when qi is not installed.
-        InputError: for a speed that is not positive.
+        InputError: for a speed that is not positive, or a listen address that is not
+            ``tcp://HOST:PORT`` with a port in 0-65535.
     """
 
     def __init__(self, world: WorldSpec, listen: str = f"tcp://127.0.0.1:{NAOQI_PORT}",
                  seed: int = 0, speed: float = 1.0) -> None:
+        parts = urlsplit(listen)
+        try:
+            port = parts.port
+        except ValueError:  # not a number, or outside 0-65535
+            port = None
+        if parts.scheme != "tcp" or not parts.hostname or port is None:
+            raise InputError("--listen", None, f"tcp://HOST:PORT with a port in 0-65535, "
+                                               f"got {listen!r}")
         if qi is None:
             raise DriverError("serving NAOqi needs the qi package: pip install 'vtm-bt[naoqi]'")
         if not speed > 0.0:
