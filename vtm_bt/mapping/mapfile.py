@@ -302,6 +302,9 @@ def _decode_header(source: str, raw: np.ndarray) -> dict[str, Any]:
         header = json.loads(raw.tobytes().decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise InputError(source, "header", f"a JSON object ({e})") from None
+    except RecursionError:
+        raise InputError(source, "header", "a JSON object nested a few levels deep; this one "
+                                           "nests too deeply to read") from None
     if not isinstance(header, dict) or header.get("format") != MAP_FORMAT:
         found = header.get("format") if isinstance(header, dict) else type(header).__name__
         raise InputError(source, "header.format", f"format {MAP_FORMAT!r}, found {found!r:.60}")
