@@ -22,7 +22,7 @@ FRONT = {"vtm_bt.runner", "vtm_bt.trace", "vtm_bt.report", "vtm_bt.teaching", "v
          "vtm_bt.experiments", "vtm_bt.cli", "vtm_bt.progress", "vtm_bt.images"}
 LAYERS: list[set[str]] = [
     {"vtm_bt", "vtm_bt.errors", "vtm_bt.geometry", "vtm_bt.keys", "vtm_bt.robots",
-     "vtm_bt.yaml_source", "vtm_bt.shipped"},
+     "vtm_bt.yaml_source", "vtm_bt.shipped", "vtm_bt.outputs"},
     {"vtm_bt.vision"},
     {"vtm_bt.world"},  # the world file's data and the simulator
     {"vtm_bt.mapping"},  # reads the world file's path description (vtm_bt.world.spec)
