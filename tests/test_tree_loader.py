@@ -15,6 +15,8 @@ from py_trees.ports import BehaviourWithPorts, PortInformation
 from vtm_bt.embodiment.profiles import REGISTRIES as SHIPPED
 from vtm_bt.errors import InputError
 from vtm_bt.trees import build_tree, load_tree
+from vtm_bt.trees.nodes import controls, decorators
+from vtm_bt.trees.nodes.ports import Port
 
 DATA = Path(__file__).parent / "data" / "trees"
 S, F, R, INV = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
@@ -52,11 +54,14 @@ REGISTRIES = {"nao": NAO, "pioneer": PIONEER}
 
 
 def shape(node: py_trees.behaviour.Behaviour) -> tuple[Any, ...]:
-    """Everything the loader decides about a node: class, name, flags, policy, parameters."""
+    """Everything the loader decides about a node: class, name, flags, policy, ports, params."""
     extra: dict[str, Any] = {}
     for attr in ("memory", "num_failures", "num_success", "duration"):
         if hasattr(node, attr):
             extra[attr] = getattr(node, attr)
+    for attr, value in vars(node).items():
+        if isinstance(value, Port):
+            extra[attr] = value.key or value.constant
     if isinstance(node, py_trees.composites.Parallel):
         extra["policy"] = type(node.policy).__name__
         extra["synchronise"] = node.policy.synchronise
@@ -68,7 +73,14 @@ def shape(node: py_trees.behaviour.Behaviour) -> tuple[Any, ...]:
 def test_yaml_and_xml_build_the_same_tree() -> None:
     yaml_tree = load_tree(DATA / "nav.yaml", REGISTRIES)
     xml_tree = load_tree(DATA / "nav.xml", REGISTRIES)
-    assert shape(yaml_tree.root) == shape(xml_tree.root)
+    # The same but for two nodes: where nav.yaml names py_trees' selector (memory false) and
+    # retry, nav.xml's ReactiveFallback and RetryUntilSuccessful are BT.CPP's (SKIPPED; the
+    # retry loops within a tick); below them, the same nodes.
+    (_, _, _, (y_arrived, y_avoid, y_retry)) = shape(yaml_tree.root)
+    (_, _, _, (x_arrived, x_avoid, x_retry)) = shape(xml_tree.root)
+    assert (y_arrived, y_avoid, y_retry[3]) == (x_arrived, x_avoid, x_retry[3])
+    assert (type(xml_tree.root), xml_tree.root.name) == (controls.ReactiveFallback, "Navigate")
+    assert (x_retry[:3]) == ("RetryUntilSuccessful", "Keep trying", {"limit": 3})
     root = yaml_tree.root
     assert (root.name, type(root), root.memory) == ("Navigate", py_trees.composites.Selector, False)
     arrived, avoid, retry = root.children
@@ -81,7 +93,7 @@ def test_yaml_and_xml_build_the_same_tree() -> None:
     assert (step.name, step.memory) == ("Visual step", True)
     detect, timeout = step.children[1:]
     assert detect.params["min_matches"] == 7 and isinstance(detect.params["min_matches"], int)
-    assert (type(timeout), timeout.duration) == (py_trees.decorators.Timeout, 2.5)
+    assert (type(timeout), timeout.msec.constant) == (decorators.Timeout, 2500)  # robot clock
     assert yaml_tree.name == xml_tree.name == "nav"
     assert yaml_tree.embodiment == xml_tree.embodiment == "nao"
     # subtree blackboards merge in, the including file wins
@@ -90,7 +102,7 @@ def test_yaml_and_xml_build_the_same_tree() -> None:
     assert yaml_tree.source == DATA / "nav.yaml"
 
 
-def test_parallel_policies_match_between_formats(tmp_path: Path) -> None:
+def test_parallel_is_bt_cpp_in_xml_and_py_trees_in_yaml(tmp_path: Path) -> None:
     xml = tmp_path / "par.xml"
     xml.write_text('<root BTCPP_format="4"><BehaviorTree ID="par">'
                    '<Sequence name="Both">'
@@ -101,11 +113,16 @@ def test_parallel_policies_match_between_formats(tmp_path: Path) -> None:
         {"parallel": {"name": "All", "children": [{"Stop": None}, {"AtTarget": None}]}},
         {"parallel": {"name": "One", "policy": "success_on_one",
                       "children": [{"Stop": None}, {"AtTarget": None}]}}]}}}
-    from_xml = load_tree(xml, REGISTRIES, embodiment="nao")
-    from_dict = build_tree(doc, REGISTRIES, embodiment="nao")
-    assert shape(from_xml.root) == shape(from_dict.root)
-    assert shape(from_xml.root)[3][0][2] == {"policy": "SuccessOnAll", "synchronise": True}
-    assert shape(from_xml.root)[3][1][2] == {"policy": "SuccessOnOne", "synchronise": False}
+    from_xml = shape(load_tree(xml, REGISTRIES, embodiment="nao").root)
+    from_dict = shape(build_tree(doc, REGISTRIES, embodiment="nao").root)
+    assert [c[:3] for c in from_xml[3]] == [
+        ("Parallel", "All", {"success_count": -1, "failure_count": 1}),
+        ("Parallel", "One", {"success_count": 1, "failure_count": 1})]
+    assert [c[2] for c in from_dict[3]] == [{"policy": "SuccessOnAll", "synchronise": True},
+                                            {"policy": "SuccessOnOne", "synchronise": False}]
+    # BT.CPP's failure_count, which py_trees' Parallel lacks, is no longer refused
+    parallel = load_tree(DATA / "bad_parallel.xml", REGISTRIES, embodiment="nao").root
+    assert (type(parallel), parallel.failure_count.constant) == (controls.Parallel, 2)
 
 
 def test_success_on_selected_picks_children_by_name() -> None:
@@ -231,7 +248,6 @@ BAD_FILES = [
     ("bad_malformed.xml", 5, "well-formed XML (mismatched tag)", ""),
     ("bad_cycle.xml", 8, "subtrees without a cycle, got main -> A -> main", ""),
     ("bad_type.xml", 5, "expected float for 'range', got str 'far'", ""),
-    ("bad_parallel.xml", 3, 'failure_count="1"', ""),
 ]
 
 

@@ -3,10 +3,12 @@
 A file is read into the format-independent :class:`~vtm_bt.trees.spec.TreeSpec`
 (``yaml_format`` or ``xml_format``), ``subtree: {file}`` nodes are replaced by the other file's
 root (cycles are errors naming the chain), and the spec is built into py_trees composites,
-decorators and leaves. Leaves are looked up by name in the chosen embodiment's registry; their
-parameters are checked against what the factory accepts (``params``) before anything is
-constructed, so every bad file fails with one :class:`~vtm_bt.errors.InputError` naming the
-file, the line and what was expected.
+decorators and leaves: every kind of ``spec.KINDS`` by its maker (``makers.MAKERS``: py_trees'
+own nodes, or BehaviorTree.CPP's built-ins from ``vtm_bt.trees.nodes``), scripts parsed, and the
+BT.CPP pre/post-condition scripts attached to the node that carries them. Leaves are looked up
+by name in the chosen embodiment's registry; their parameters are checked against what the
+factory accepts (``params``) before anything is constructed, so every bad file fails with one
+:class:`~vtm_bt.errors.InputError` naming the file, the line and what was expected.
 
 Reused from py_trees 2.6: its composites, decorators and parallel policies; its typed ports -
 a leaf that is a ``PortsMixin`` gets ``setup_ports()`` with the ``{key}`` remappings and
@@ -17,7 +19,8 @@ and ``ports_utils.convert_str_to_type`` for XML attribute strings. Not reused: t
 
 Nothing else is written to the py_trees blackboard: the file's ``blackboard:`` values come back in
 :attr:`LoadedTree.blackboard` for the caller to set. Leaves receive their per-run resources
-(``driver``, ``actuators``, ``indexed_map``) later through ``setup(**kwargs)``.
+(``driver``, ``actuators``, ``indexed_map``) later through ``setup(**kwargs)``; so do the timing
+built-ins (Delay, Timeout, Sleep), which take their clock from ``driver``.
 """
 
 from __future__ import annotations
@@ -32,8 +35,10 @@ from py_trees.ports import CONST_PREFIX, DOT_REPLACEMENT, PortsMixin
 
 from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees import params
-from vtm_bt.trees.spec import BUILTIN_KINDS, LEAF, SUBTREE, NodeSpec, TreeSpec
-from vtm_bt.trees.xml_format import CONTROLS, parse_xml_text
+from vtm_bt.trees.makers import MAKERS, attach_conditions, prepare
+from vtm_bt.trees.nodes.conditions import CONDITIONS
+from vtm_bt.trees.spec import BUILTIN_KINDS, KINDS, LEAF, SUBTREE, TAGS, NodeSpec, TreeSpec
+from vtm_bt.trees.xml_format import parse_xml_text
 from vtm_bt.trees.yaml_format import parse_document, parse_yaml_text
 
 LeafFactory = Callable[..., py_trees.behaviour.Behaviour]
@@ -41,14 +46,6 @@ LeafFactory = Callable[..., py_trees.behaviour.Behaviour]
 
 Registry = Mapping[str, LeafFactory]
 """Leaf name in the file -> factory; one registry per embodiment."""
-
-DEFAULT_NAMES = {
-    "sequence": "Sequence", "selector": "Selector", "parallel": "Parallel",
-    "inverter": "Inverter", "retry": "Retry", "timeout": "Timeout", "repeat": "Repeat",
-    "oneshot": "OneShot", "failure_is_success": "FailureIsSuccess",
-    "success_is_failure": "SuccessIsFailure",
-}
-
 
 @dataclass
 class LoadedTree:
@@ -175,6 +172,7 @@ def _inline_subtrees(node: NodeSpec, base_dir: Path, chain: tuple[Path, ...],
     for key, value in sub.blackboard.items():
         blackboard.setdefault(key, value)
     root = _inline_subtrees(sub.root, target.parent, (*chain, target), blackboard)
+    root = replace(root, conditions=(*root.conditions, *node.conditions))
     return replace(root, name=node.name) if node.name else root
 
 
@@ -187,74 +185,11 @@ class _Builder:
 
     def build(self, node: NodeSpec) -> py_trees.behaviour.Behaviour:
         if node.kind == LEAF:
-            return self._leaf(node)
+            return attach_conditions(node, self._leaf(node))
         children = [self.build(c) for c in node.children]
-        name = node.name or DEFAULT_NAMES[node.kind]
-        opts = node.options
-        if node.kind == "sequence":
-            return py_trees.composites.Sequence(name, memory=opts["memory"], children=children)
-        if node.kind == "selector":
-            return py_trees.composites.Selector(name, memory=opts["memory"], children=children)
-        if node.kind == "parallel":
-            return py_trees.composites.Parallel(name, policy=self._policy(node, children),
-                                                children=children)
-        return self._decorator(node, name, children[0])
-
-    def _policy(self, node: NodeSpec, children: list[py_trees.behaviour.Behaviour]
-                ) -> py_trees.common.ParallelPolicy.Base:
-        policy, opts = node.options["policy"], node.options
-        sync = {"synchronise": opts["synchronise"]} if "synchronise" in opts else {}
-        if policy != "success_on_selected" and "selected" in opts:
-            raise InputError(node.source, node.place_of("selected"),
-                             "'selected:' only with policy: success_on_selected")
-        if policy == "success_on_all":
-            return py_trees.common.ParallelPolicy.SuccessOnAll(**sync)
-        if policy == "success_on_one":
-            if sync:
-                raise InputError(node.source, node.place_of("synchronise"), "'synchronise:' "
-                                 "only with policy success_on_all or success_on_selected")
-            return py_trees.common.ParallelPolicy.SuccessOnOne()
-        if not opts.get("selected"):
-            raise InputError(node.source, node.where, "'selected:' with a list of child names "
-                             "for policy: success_on_selected")
-        by_name = {c.name: c for c in children}
-        chosen = []
-        for wanted in opts["selected"]:
-            if wanted not in by_name:
-                raise InputError(node.source, node.place_of("selected"), "names of children "
-                                 f"in 'selected:', got '{wanted}'"
-                                 + did_you_mean(wanted, list(by_name)))
-            chosen.append(by_name[wanted])
-        if len(by_name) != len(children):
-            raise InputError(node.source, node.where, "children with distinct names for "
-                             "policy: success_on_selected")
-        return py_trees.common.ParallelPolicy.SuccessOnSelected(children=chosen, **sync)
-
-    def _decorator(self, node: NodeSpec, name: str,
-                   child: py_trees.behaviour.Behaviour) -> py_trees.behaviour.Behaviour:
-        decorators = py_trees.decorators
-        opts = node.options
-        if node.kind in ("retry", "repeat"):
-            times = opts["times"]
-            if times < 1 and not (node.kind == "repeat" and times == -1):
-                forever = " (or -1: forever)" if node.kind == "repeat" else ""
-                raise InputError(node.source, node.place_of("times"),
-                                 f"'times' of {node.kind} at least 1{forever}, got {times}")
-            if node.kind == "retry":
-                return decorators.Retry(name, child, num_failures=times)
-            return decorators.Repeat(name, child, num_success=times)
-        if node.kind == "timeout":
-            if opts["seconds"] <= 0:
-                raise InputError(node.source, node.place_of("seconds"),
-                                 f"'seconds' of timeout above 0, got {opts['seconds']}")
-            return decorators.Timeout(name, child, duration=opts["seconds"])
-        if node.kind == "oneshot":
-            policy = py_trees.common.OneShotPolicy[opts["policy"].upper()]
-            return decorators.OneShot(name, child, policy=policy)
-        simple = {"inverter": decorators.Inverter,
-                  "failure_is_success": decorators.FailureIsSuccess,
-                  "success_is_failure": decorators.SuccessIsFailure}
-        return simple[node.kind](name, child)
+        name = node.name or KINDS[node.kind].default_name
+        built = MAKERS[node.kind](node, name, children, prepare(node))
+        return attach_conditions(node, built)
 
     def _factory(self, node: NodeSpec) -> LeafFactory:
         assert node.leaf is not None
@@ -266,11 +201,12 @@ class _Builder:
                 raise InputError(node.source, node.place_of("class"), str(error)) from error
         if node.leaf in self.registry:
             return self.registry[node.leaf]
-        builtin = list(CONTROLS) if node.params_are_text else list(BUILTIN_KINDS)
+        builtin = list(TAGS) if node.params_are_text else list(BUILTIN_KINDS)
         hint = did_you_mean(node.leaf, [*self.registry, *builtin])
         if node.leaf[:1].islower() and not node.params_are_text:
-            raise InputError(node.source, node.where, f"a composite or decorator among "
-                             f"{', '.join(BUILTIN_KINDS)}, got unknown '{node.leaf}'{hint}")
+            raise InputError(node.source, node.where, f"a node kind of docs/trees.md "
+                             f"({', '.join(BUILTIN_KINDS[:4])}, ...), got unknown "
+                             f"'{node.leaf}'{hint}")
         raise InputError(node.source, node.where, f"a leaf of embodiment '{self.embodiment}' "
                          f"(or 'class:'), got unknown leaf '{node.leaf}'{hint}")
 
@@ -302,7 +238,7 @@ class _Builder:
                 listed = ", ".join(known) if known else "no parameters"
                 raise InputError(node.source, node.place_of(key), f"a parameter of leaf "
                                  f"'{node.leaf}' ({listed}), got '{key}'"
-                                 + did_you_mean(key, known))
+                                 + did_you_mean(key, [*known, *CONDITIONS]))
         missing = sorted(accepted.required - set(kwargs))
         if missing:
             hint = params.describe(accepted.hints[missing[0]])

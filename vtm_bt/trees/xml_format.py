@@ -3,56 +3,59 @@
 Why not ``py_trees.parsers.behaviour_tree_xml``: that parser builds only ``PortsMixin`` leaves,
 reads with ElementTree (no line numbers), knows py_trees' own tag names rather than BT.CPP's
 (no ReactiveSequence, RetryUntilSuccessful, ForceSuccess, Timeout msec...) and raises plain
-exceptions without the file, the line or a suggestion. It is used for what fits: attribute
+exceptions without the file, the line or a suggestion. It is used for what fits: leaf attribute
 strings are converted with its ``convert_str_to_type`` (see ``params.from_text``) and
 ``PortsMixin`` leaves are wired with py_trees' ``setup_ports`` (see ``loader``).
 
-Mapping of BT.CPP nodes (BT.CPP v4 semantics -> py_trees):
+Tags: every BT.CPP 4 built-in is a row of ``spec.KINDS`` (``spec.TAGS``: tag -> kind); its
+attributes are BT.CPP's port names and are converted as BT.CPP converts port text
+(``nodes.ports.from_text``); a ``{key}`` port reads the blackboard at every tick. ``<Action
+ID="X">`` (also ``Condition``, ``Control``, ``Decorator``) is ``<X>``, as in BT.CPP. A tag that is
+no built-in is a leaf: ``<LeafName param="value"/>``, its attributes parameters (converted to the
+annotated types when built). ``WasEntryUpdated``, ``SkipUnlessUpdated`` and ``WaitValueUpdate``
+are refused (``spec.UNSUPPORTED``).
 
-- ``Sequence`` / ``Fallback`` resume a RUNNING child on the next tick -> memory=True;
-  ``ReactiveSequence`` / ``ReactiveFallback`` re-tick from the first child -> memory=False.
-  (``SequenceWithMemory``, which also keeps its place after a failure, has no py_trees twin and
-  is refused.)
-- ``Parallel success_count failure_count``: py_trees' Parallel fails as soon as one child fails,
-  so only failure_count 1 is accepted; success_count -1 or the number of children ->
-  success_on_all (synchronised, as BT.CPP does not re-tick finished children), 1 -> success_on_one.
-- ``Inverter``; ``RetryUntilSuccessful num_attempts`` -> retry; ``Repeat num_cycles`` -> repeat;
-  ``Timeout msec`` -> timeout in seconds; ``ForceSuccess`` -> failure_is_success;
-  ``ForceFailure`` -> success_is_failure; ``RunOnce then_skip="false"`` -> oneshot on_completion
-  (py_trees has no SKIPPED status, so then_skip="true" is refused).
-- ``SubTree ID`` inlines another ``BehaviorTree`` of the same file (cycles are errors naming the
-  chain); port remapping on SubTree is refused.
-- Leaves are ``<LeafName param="value"/>`` or ``<Action|Condition ID="LeafName" .../>``; their
-  attributes are parameters (strings converted to the annotated types when built).
-- ``<TreeNodesModel>`` (Groot's palette) is ignored. vtm-bt extension: ``<root embodiment="nao">``.
+Attributes, as BT.CPP's ``xml_parsing.cpp`` sorts them: ``name``; the pre/post conditions
+(``_skipIf`` ...; ``nodes.conditions``), on any node, ``<SubTree>`` included; and names that
+cannot be ports (not starting with a letter, or holding one of `` \t\n\r<>&"'/\\:*?|.``, such
+as Groot's ``_uid``), which BT.CPP keeps aside and ignores, and so does vtm-bt - except one that
+is a near miss of a condition name (``_skipif``), refused as the typo it surely is.
+
+``<SubTree ID>`` inlines another ``BehaviorTree`` of the same file (cycles are errors naming the
+chain); port remapping on SubTree is refused. ``<TreeNodesModel>`` (Groot's palette) is ignored.
+vtm-bt extension: ``<root embodiment="nao">``.
 """
 
 from __future__ import annotations
 
+import typing
 from dataclasses import dataclass, field, replace
+from typing import Any
 from xml.parsers import expat
 
 from vtm_bt.errors import InputError, did_you_mean
-from vtm_bt.trees.spec import LEAF, NodeSpec, TreeSpec
+from vtm_bt.trees import params
+from vtm_bt.trees.nodes.conditions import CONDITIONS
+from vtm_bt.trees.spec import (
+    ABSENT,
+    KINDS,
+    LEAF,
+    REQUIRED,
+    SUBTREE,
+    TAGS,
+    Arity,
+    NodeSpec,
+    Opt,
+    OutOfRange,
+    TreeSpec,
+    count_words,
+    unsupported,
+)
 
-#: BT.CPP control tag -> (kind, fixed options, {attribute: option}).
-CONTROLS: dict[str, tuple[str, dict[str, object], dict[str, str]]] = {
-    "Sequence": ("sequence", {"memory": True}, {}),
-    "ReactiveSequence": ("sequence", {"memory": False}, {}),
-    "Fallback": ("selector", {"memory": True}, {}),
-    "ReactiveFallback": ("selector", {"memory": False}, {}),
-    "Parallel": ("parallel", {}, {"success_count": "success_count",
-                                  "failure_count": "failure_count"}),
-    "Inverter": ("inverter", {}, {}),
-    "RetryUntilSuccessful": ("retry", {}, {"num_attempts": "times"}),
-    "Repeat": ("repeat", {}, {"num_cycles": "times"}),
-    "Timeout": ("timeout", {}, {"msec": "seconds"}),
-    "ForceSuccess": ("failure_is_success", {}, {}),
-    "ForceFailure": ("success_is_failure", {}, {}),
-    "RunOnce": ("oneshot", {"policy": "on_completion"}, {"then_skip": "then_skip"}),
-}
-COMPOSITE_KINDS = ("sequence", "selector", "parallel")
-GENERIC_LEAVES = ("Action", "Condition")
+#: BT.CPP's generic elements, ``<Action ID="Name" .../>`` for ``<Name .../>``.
+GENERIC = ("Action", "Condition", "Control", "Decorator")
+#: Characters BT.CPP forbids in port names (``findForbiddenChar``).
+FORBIDDEN = frozenset(" \t\n\r<>&\"'/\\:*?|.")
 
 
 @dataclass
@@ -140,83 +143,111 @@ def parse_xml_text(text: str, source: str) -> TreeSpec:
 def _convert(elem: XmlNode, trees: dict[str, XmlNode], source: str,
              chain: tuple[str, ...]) -> NodeSpec:
     where = f"line {elem.line}"
-    if elem.tag == "SubTree":
-        return _subtree(elem, trees, source, chain)
-    if elem.tag not in CONTROLS:
-        return _leaf(elem, source)
-    kind, options, attributes = CONTROLS[elem.tag]
-    options = dict(options)
-    for attr, text in elem.attrib.items():
+    attrib = dict(elem.attrib)
+    tag = elem.tag
+    if tag in GENERIC:
+        if "ID" not in attrib:
+            raise InputError(source, where, f"an ID attribute naming the node on <{tag}>")
+        tag = attrib.pop("ID")
+    if tag == "SubTree":
+        return _subtree(elem, attrib, trees, source, chain)
+    refused = unsupported(tag)
+    if refused:
+        raise InputError(source, where, refused)
+    conditions = _take_conditions(attrib, source, where)
+    if tag not in TAGS:
+        return _leaf(elem, tag, attrib, conditions, source)
+    kind_name, fixed = TAGS[tag]
+    kind = KINDS[kind_name]
+    given = kind.given("xml", tag)
+    options: dict[str, Any] = dict(fixed)
+    for attr, text in attrib.items():
         if attr == "name":
             continue
-        if attr not in attributes:
-            allowed = ("name", *attributes)
-            raise InputError(source, where, f"an attribute of <{elem.tag}> among "
+        if attr not in given:
+            allowed = ("name", *given)
+            raise InputError(source, where, f"an attribute of <{tag}> among "
                              f"{', '.join(allowed)}, got '{attr}'"
-                             + did_you_mean(attr, allowed))
-        options[attributes[attr]] = _number(elem, attr, text, source)
-    if kind in COMPOSITE_KINDS:
-        if not elem.children:
-            raise InputError(source, where, f"at least one child node in <{elem.tag}>")
-    elif len(elem.children) != 1:
-        raise InputError(source, where,
-                         f"exactly one child node in <{elem.tag}>, got {len(elem.children)}")
+                             + did_you_mean(attr, (*allowed, *CONDITIONS)))
+        options[attr] = _option(tag, attr, text, given[attr], source, where)
+    for opt, spec in given.items():
+        if opt in options or spec.default is ABSENT:
+            continue
+        if spec.default is REQUIRED:
+            raise InputError(source, where, f"a {opt} attribute on <{tag}>")
+        options[opt] = spec.default
+    _check_children(elem, tag, kind.children, source)
     children = tuple(_convert(c, trees, source, chain) for c in elem.children)
-    options = _bt_cpp_options(elem, kind, options, len(children), source)
-    return NodeSpec(kind=kind, source=source, where=where, name=elem.attrib.get("name", elem.tag),
-                    options=options, children=children)
+    return NodeSpec(kind=kind_name, source=source, where=where, name=attrib.get("name", tag),
+                    options=options, children=children, tag=tag).with_conditions(conditions)
 
 
-def _number(elem: XmlNode, attr: str, text: str, source: str) -> object:
-    if attr == "then_skip":
-        return text
+def _is_port_name(attr: str) -> bool:
+    """BT.CPP's ``IsAllowedPortName`` (less its reserved names): a letter first, no forbidden
+    character."""
+    return attr[:1].isalpha() and not FORBIDDEN.intersection(attr)
+
+
+def _take_conditions(attrib: dict[str, str], source: str, where: str) -> dict[str, str]:
+    """Remove the condition scripts and the attributes BT.CPP ignores; return the scripts."""
+    conditions = {}
+    for attr in list(attrib):
+        if attr in CONDITIONS:
+            conditions[attr] = attrib.pop(attr)
+        elif attr not in ("name", "ID") and not _is_port_name(attr):
+            typo = did_you_mean(attr, CONDITIONS)
+            if typo:
+                raise InputError(source, where, f"a condition attribute among "
+                                 f"{', '.join(CONDITIONS)}, got '{attr}'{typo}")
+            del attrib[attr]
+    return conditions
+
+
+def _xml_words(hint: Any) -> str:
+    """What an attribute of a type must hold, in XML's words."""
+    words = {int: "an integer", float: "a number", bool: "true or false", str: "text"}
+    if hint in words:
+        return words[hint]
+    if typing.get_origin(hint) is typing.Literal:
+        return "one of " + ", ".join(typing.get_args(hint))
+    if typing.get_origin(hint) is list:
+        (item,) = typing.get_args(hint)
+        plural = {int: "integers", float: "numbers", bool: "booleans", str: "texts"}
+        return f"a ';'-separated list of {plural.get(item, params.describe(item))}"
+    return params.describe(hint)
+
+
+def _option(tag: str, attr: str, text: str, spec: Opt, source: str, where: str) -> Any:
     try:
-        return int(text)
-    except ValueError as error:
-        raise InputError(source, f"line {elem.line}", f"an integer for '{attr}' of "
-                         f"<{elem.tag}>, got {text!r}") from error
+        return spec.read(attr, text, text=True)
+    except params.TypeMismatch as error:
+        expected = str(error) if spec.role in ("output", "script") else _xml_words(spec.hint)
+        raise InputError(source, where, f"{expected} for '{attr}' of <{tag}>, "
+                         f"got {text!r}") from error
+    except OutOfRange as error:
+        raise InputError(source, where, f"'{attr}' of <{tag}> {error}, got {text!r}") from error
 
 
-def _bt_cpp_options(elem: XmlNode, kind: str, options: dict[str, object], n_children: int,
-                    source: str) -> dict[str, object]:
-    """Turn BT.CPP attributes into the YAML options of the same node (see module docstring)."""
-    where = f"line {elem.line}"
-    required = {"retry": "num_attempts", "repeat": "num_cycles", "timeout": "msec"}
-    if kind in required and required[kind] not in elem.attrib:
-        raise InputError(source, where, f"a {required[kind]} attribute on <{elem.tag}>")
-    if kind == "timeout":
-        options["seconds"] = float(options["seconds"]) / 1000.0  # type: ignore[arg-type]
-    if kind == "oneshot" and options.pop("then_skip", "true") != "false":
-        raise InputError(source, where, 'then_skip="false" on <RunOnce> (py_trees has no '
-                         "SKIPPED status to return after the first run)")
-    if kind == "parallel":
-        failures = options.pop("failure_count", 1)
-        successes = options.pop("success_count", -1)
-        if failures != 1:
-            raise InputError(source, where, 'failure_count="1" on <Parallel> (py_trees\' '
-                             f"Parallel fails as soon as one child fails), got {failures}")
-        if successes in (-1, n_children):
-            options.update(policy="success_on_all", synchronise=True)
-        elif successes == 1:
-            options["policy"] = "success_on_one"
-        else:
-            raise InputError(source, where, f'success_count "-1", "1" or "{n_children}" (the '
-                             f"number of children) on <Parallel>, got {successes}")
-    elif kind in ("sequence", "selector"):
-        options.setdefault("memory", False)
-    return options
+def _check_children(elem: XmlNode, tag: str, arity: Arity, source: str) -> None:
+    fewest, most = arity
+    count = len(elem.children)
+    if not fewest <= count <= (count if most is None else most):
+        raise InputError(source, f"line {elem.line}",
+                         f"{count_words(arity, 'child node')} in <{tag}>, got {count}")
 
 
-def _subtree(elem: XmlNode, trees: dict[str, XmlNode], source: str,
+def _subtree(elem: XmlNode, attrib: dict[str, str], trees: dict[str, XmlNode], source: str,
              chain: tuple[str, ...]) -> NodeSpec:
     where = f"line {elem.line}"
-    tree_id = elem.attrib.get("ID")
+    tree_id = attrib.get("ID")
     if tree_id is None:
         raise InputError(source, where, "an ID attribute on <SubTree>")
-    extra = [a for a in elem.attrib if a not in ("ID", "name")]
+    extra = [a for a in attrib if a not in ("ID", "name", *CONDITIONS)
+             and (_is_port_name(a) or a == "_autoremap")]
     if extra:
-        raise InputError(source, where, "only ID and name on <SubTree> (port remapping is "
-                         f"not supported), got '{extra[0]}'")
+        raise InputError(source, where, "only ID, name and condition attributes on <SubTree> "
+                         f"(port remapping is not supported), got '{extra[0]}'")
+    conditions = _take_conditions(attrib, source, where)
     if tree_id not in trees:
         raise InputError(source, where, "a BehaviorTree ID for <SubTree>, got "
                          f"'{tree_id}'" + did_you_mean(tree_id, list(trees)))
@@ -224,20 +255,18 @@ def _subtree(elem: XmlNode, trees: dict[str, XmlNode], source: str,
         raise InputError(source, where, "subtrees without a cycle, got "
                          + " -> ".join((*chain, tree_id)))
     inlined = _convert(trees[tree_id].children[0], trees, source, (*chain, tree_id))
-    return replace(inlined, name=elem.attrib["name"]) if "name" in elem.attrib else inlined
+    here = NodeSpec(kind=SUBTREE, source=source, where=where, tag="SubTree")
+    inlined = replace(inlined, conditions=(
+        *inlined.conditions, *here.with_conditions(conditions).conditions))
+    return replace(inlined, name=attrib["name"]) if "name" in attrib else inlined
 
 
-def _leaf(elem: XmlNode, source: str) -> NodeSpec:
+def _leaf(elem: XmlNode, leaf: str, attrib: dict[str, str], conditions: dict[str, str],
+          source: str) -> NodeSpec:
     where = f"line {elem.line}"
-    attrib = dict(elem.attrib)
-    leaf = elem.tag
-    if leaf in GENERIC_LEAVES:
-        if "ID" not in attrib:
-            raise InputError(source, where, f"an ID attribute naming the leaf on <{leaf}>")
-        leaf = attrib.pop("ID")
     if elem.children:
-        raise InputError(source, where, f"no child nodes in leaf <{elem.tag}> (or a control "
-                         f"node among {', '.join(CONTROLS)})" + did_you_mean(leaf, CONTROLS))
+        raise InputError(source, where, f"no child nodes in leaf <{leaf}> (or a BT.CPP "
+                         "control node or decorator)" + did_you_mean(leaf, TAGS))
     name = attrib.pop("name", None)
     return NodeSpec(kind=LEAF, source=source, where=where, name=name, leaf=leaf, params=attrib,
-                    params_are_text=True)
+                    params_are_text=True, tag=leaf).with_conditions(conditions)

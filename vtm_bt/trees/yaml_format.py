@@ -4,6 +4,9 @@ The text is read by :func:`vtm_bt.yaml_source.load`, so every mapping, key and l
 line (and repeated keys, anchors and aliases are refused there). The same reader accepts a plain
 dict (the test harness' input), where places are key paths such as ``root.selector.children[1]``
 instead of lines.
+
+Every node's mapping may also hold BT.CPP's pre/post-condition scripts under their XML names
+(``_skipIf: "door_open"``, ``_onSuccess: "tries += 1"``; see ``vtm_bt.trees.nodes.conditions``).
 """
 
 from __future__ import annotations
@@ -14,15 +17,20 @@ from typing import Any
 from vtm_bt import yaml_source
 from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees import params
+from vtm_bt.trees.nodes.conditions import CONDITIONS
 from vtm_bt.trees.spec import (
+    ABSENT,
     BUILTIN_KINDS,
-    COMPOSITES,
-    DECORATORS,
+    KINDS,
     LEAF,
+    REQUIRED,
     SUBTREE,
     Kind,
     NodeSpec,
+    OutOfRange,
     TreeSpec,
+    count_words,
+    unsupported,
 )
 
 TOP_KEYS = ("name", "embodiment", "blackboard", "root")
@@ -122,11 +130,13 @@ def parse_node(value: Any, source: str, where: str, path: str) -> NodeSpec:
     where = _place(value, key, path)
     if not isinstance(key, str):
         raise InputError(source, where, f"{NODE_HINT}, got key {key!r}")
-    if key in COMPOSITES or key in DECORATORS:
-        kind = COMPOSITES.get(key) or DECORATORS[key]
-        return _parse_parent(key, kind, body, source, where, path)
+    if key in KINDS:
+        return _parse_parent(key, KINDS[key], body, source, where, path)
     if key == SUBTREE:
         return _parse_subtree(body, source, where, path)
+    refused = unsupported(key)
+    if refused:
+        raise InputError(source, where, refused)
     return _parse_leaf(key, body, source, where, path)
 
 
@@ -147,76 +157,102 @@ def _name(body: Mapping, source: str, path: str) -> str | None:
     return name
 
 
+def _check_conditions(body: Mapping, source: str, path: str) -> Mapping:
+    """The node's mapping, its condition scripts checked to be text."""
+    for key in CONDITIONS:
+        if key in body and not isinstance(body[key], str):
+            raise InputError(source, _place(body, key, f"{path}.{key}"), f"a script (a string) "
+                             f"for '{key}', got {params.type_name(body[key])}")
+    return body
+
+
 def _parse_parent(key: str, kind: Kind, body: Any, source: str, where: str, path: str) -> NodeSpec:
-    link = "children" if kind.children == "many" else "child"
-    body = _body_mapping(key, body, source, where, f"a mapping with '{link}:'")
-    allowed = ("name", link, *kind.options)
-    options: dict[str, Any] = dict(kind.defaults)
+    fewest, most = kind.children
+    link = None if most == 0 else "child" if (fewest, most) == (1, 1) else "children"
+    body = _body_mapping(key, body, source, where,
+                         f"a mapping with '{link}:'" if link else "a mapping of options")
+    given = kind.given("yaml")
+    allowed = ("name", *([link] if link else []), *given)
+    options: dict[str, Any] = {}
     places: dict[str, str] = {}
     for opt, val in body.items():
         place = _place(body, opt, f"{path}.{opt}")
+        places[str(opt)] = place
+        if opt in CONDITIONS:
+            continue
         if opt not in allowed:
             raise InputError(source, place, f"an option of {key} among {', '.join(allowed)}, "
-                             f"got '{opt}'" + did_you_mean(str(opt), allowed))
-        if opt in kind.options:
-            options[opt] = check_option(key, opt, val, kind.options[opt], source, place)
-            places[opt] = place
-    missing = sorted(kind.required - set(body))
-    if missing:
-        raise InputError(source, where, f"'{missing[0]}:' for {key}")
-    if kind.children == "one":
+                             f"got '{opt}'" + did_you_mean(str(opt), (*allowed, *CONDITIONS)))
+        if opt in given:
+            options[opt] = check_option(key, opt, val, given[opt], source, place)
+    for opt, spec in given.items():
+        if opt in options or spec.default is ABSENT:
+            continue
+        if spec.default is REQUIRED:
+            raise InputError(source, where, f"'{opt}:' for {key}")
+        options[opt] = spec.default
+    children: tuple[NodeSpec, ...] = ()
+    if link == "child":
         if "child" not in body:
             raise InputError(source, where, f"one 'child:' node under {key}")
         children = (parse_node(body["child"], source, _place(body, "child", where),
                                f"{path}.child"),)
-    else:
+    elif link == "children":
         items = body.get("children")
-        if not isinstance(items, list) or not items:
+        if not (isinstance(items, list) and fewest <= len(items) <= (most or len(items))):
             place = _place(body, "children", f"{path}.children") if "children" in body else where
-            raise InputError(source, place,
-                             f"'children:' with a list of at least one node under {key}")
+            got = f", got {len(items)}" if isinstance(items, list) and items else ""
+            raise InputError(source, place, f"'children:' with a list of "
+                             f"{count_words(kind.children, 'node')} under {key}{got}")
         children = tuple(
             parse_node(item, source, _place(items, i, where), f"{path}.children[{i}]")
             for i, item in enumerate(items)
         )
     return NodeSpec(kind=key, source=source, where=where, name=_name(body, source, path),
-                    options=options, children=children, param_where=places)
+                    options=options, children=children, param_where=places,
+                    ).with_conditions(_check_conditions(body, source, path))
 
 
-def check_option(kind: str, opt: str, value: Any, hint: Any, source: str, place: str) -> Any:
-    """Check one composite/decorator option value; InputError (with nearest choice) if bad."""
+def check_option(kind: str, opt: str, value: Any, spec: Any, source: str, place: str) -> Any:
+    """Check one option value against its Opt; InputError (with nearest choice) if bad."""
     try:
-        return params.coerce(value, hint)
+        return spec.read(opt, value, text=False)
     except params.TypeMismatch as error:
-        choices = getattr(hint, "__args__", ()) if isinstance(value, str) else ()
+        choices = getattr(spec.hint, "__args__", ()) if isinstance(value, str) else ()
         hint_text = did_you_mean(value, [c for c in choices if isinstance(c, str)])
         raise InputError(source, place, f"expected {error} for '{opt}' of {kind}, got "
                          f"{params.type_name(value)} {value!r}{hint_text}") from error
+    except OutOfRange as error:
+        raise InputError(source, place, f"'{opt}' of {kind} {error}, got {error.value!r}"
+                         ) from error
 
 
 def _parse_subtree(body: Any, source: str, where: str, path: str) -> NodeSpec:
     body = _body_mapping(SUBTREE, body, source, where, "a mapping with 'file:'")
     for opt in body:
-        if opt not in ("file", "name"):
+        if opt not in ("file", "name", *CONDITIONS):
             raise InputError(source, _place(body, opt, f"{path}.{opt}"),
                              f"'file:' or 'name:' under subtree, got '{opt}'"
-                             + did_you_mean(str(opt), ("file", "name")))
+                             + did_you_mean(str(opt), ("file", "name", *CONDITIONS)))
     file = body.get("file")
     if not isinstance(file, str) or not file:
         raise InputError(source, _place(body, "file", where),
                          "'file:' with the path of another tree file under subtree")
+    places = {str(k): _place(body, k, f"{path}.{k}") for k in body}
     return NodeSpec(kind=SUBTREE, source=source, where=where, name=_name(body, source, path),
-                    options={"file": file})
+                    options={"file": file}, param_where=places,
+                    ).with_conditions(_check_conditions(body, source, path))
 
 
 def _parse_leaf(key: str, body: Any, source: str, where: str, path: str) -> NodeSpec:
     if body is not None and not isinstance(body, Mapping):
-        kinds = ", ".join(BUILTIN_KINDS)
         raise InputError(source, _own_place(body, where),
-                         f"a mapping of parameters for leaf '{key}' (or a composite, decorator or "
-                         f"subtree: {kinds}), got {params.type_name(body)}")
+                         f"a mapping of parameters for leaf '{key}' (or a node kind of "
+                         f"docs/trees.md), got {params.type_name(body)}"
+                         + did_you_mean(key, BUILTIN_KINDS))
     body = body or {}
-    values = {str(k): v for k, v in body.items() if k != "name"}
+    values = {str(k): v for k, v in body.items() if k != "name" and k not in CONDITIONS}
     places = {str(k): _place(body, k, f"{path}.{k}") for k in body}
     return NodeSpec(kind=LEAF, source=source, where=where, name=_name(body, source, path),
-                    leaf=key, params=values, param_where=places)
+                    leaf=key, params=values, param_where=places,
+                    ).with_conditions(_check_conditions(body, source, path))
