@@ -127,6 +127,40 @@ def _left(direction: np.ndarray) -> np.ndarray:
     return np.array([-direction[1], direction[0]])
 
 
+def _turns(route: _Route) -> list[tuple[int, float]]:
+    """(vertex index k, signed turn from segment k - 1 to k in radians) of every bend."""
+    turns = []
+    for k in range(1, len(route.lengths)):
+        d_in, d_out = route.dirs[k - 1], route.dirs[k]
+        turn = math.atan2(d_in[0] * d_out[1] - d_in[1] * d_out[0], float(d_in @ d_out))
+        if abs(turn) >= _EPS:
+            turns.append((k, turn))
+    return turns
+
+
+def field_candidates(path: PathSpec) -> float:
+    """At most how many candidates ``path.field`` lays out before thinning (rows, corner fans,
+    target grid), in closed form: cheap however fine the spacing (inf beyond any float).
+
+    Raises:
+        ValueError: when the path has no field, or its route has zero length.
+    """
+    if path.field is None:
+        raise ValueError(f"path {path.name!r} has no field")
+    spacing = path.field.spacing
+    route = _Route(path.route)
+    rows = _floor(path.field.width / spacing + _EPS)
+    stations = _floor(route.length / spacing + _EPS) + 2.0
+    fans = sum(abs(turn) * rows * (rows + 1.0) / 2.0 + 2.0 * rows for _, turn in _turns(route))
+    side = 2.0 * _floor(path.target.radius / spacing + _EPS) + 1.0
+    return stations * (2.0 * rows + 1.0) + fans + side * side
+
+
+def _floor(value: float) -> float:
+    """math.floor that keeps inf (a float ratio can overflow to it)."""
+    return float(math.floor(value)) if math.isfinite(value) else value
+
+
 def _field_points(route: _Route, spacing: float, width: float, target_center: np.ndarray,
                   target_radius: float) -> list[np.ndarray]:
     """Candidate positions (rows, corner fans, target grid) before de-duplication."""
@@ -140,11 +174,8 @@ def _field_points(route: _Route, spacing: float, width: float, target_center: np
         normal = _left(route.dirs[route.segment_at(s)])
         base = route.point_at(s)
         points += [base + off * normal for off in offsets]
-    for k in range(1, len(route.lengths)):
-        d_in, d_out = route.dirs[k - 1], route.dirs[k]
-        turn = math.atan2(d_in[0] * d_out[1] - d_in[1] * d_out[0], float(d_in @ d_out))
-        if abs(turn) < _EPS:
-            continue
+    for k, turn in _turns(route):
+        d_in = route.dirs[k - 1]
         outside = -_left(d_in) if turn > 0 else _left(d_in)  # a left turn's outside: right
         start = math.atan2(outside[1], outside[0])
         vertex = route.starts[k]

@@ -130,8 +130,11 @@ class WorldSpec:
         """The named path, or the only one when ``name`` is None.
 
         Raises:
-            KeyError: with a message naming the valid paths.
+            KeyError: with a message naming the valid paths, or the file when it has none.
         """
+        if not self.paths:
+            raise KeyError(f"world {self.name!r} has no paths; teaching needs one (add a "
+                           f"paths: mapping to {self.source or 'the world file'})")
         if name is None:
             if len(self.paths) == 1:
                 return next(iter(self.paths.values()))
