@@ -224,8 +224,13 @@ def test_replot_refuses_what_is_not_a_result(tmp_path):
         args.func(args)
 
 
-@pytest.mark.parametrize("result", sorted(p.name for p in RESULTS.glob("*.json")
-                                          if p.name != "detect.json"))
+def _experiment_results() -> list[str]:
+    """The result files of experiments (benchmarks write others: no "experiment" key)."""
+    return sorted(p.name for p in RESULTS.glob("*.json")
+                  if "experiment" in json.loads(p.read_text()))
+
+
+@pytest.mark.parametrize("result", _experiment_results())
 def test_the_shipped_results_replot(result, tmp_path):
     args = _parser().parse_args(["experiment", "replot", str(RESULTS / result), "-o",
                                  str(tmp_path / "f.png")])
