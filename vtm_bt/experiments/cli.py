@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from vtm_bt.experiments.parallel import Pool, open_pool, parse_executor
 from vtm_bt.jobs import positive_int, seed_argument
 from vtm_bt.outputs import check_output, write_text_or_keep
 
@@ -91,7 +92,12 @@ def _experiment_options() -> argparse.ArgumentParser:
     e.add_argument("--max-steps", type=positive_int,
                    help="visual steps per run before giving up (default: three times the "
                         "route's, plus 20)")
-    e.add_argument("--workers", type=positive_int, help="processes (default: one per core)")
+    e.add_argument("--executor", type=parse_executor, default="processes",
+                   metavar="local|processes|dask://HOST:PORT",
+                   help="where the runs go: this process, local processes (the default) or the "
+                   "workers of a Dask scheduler (the dask extra; docs/scaling.md)")
+    e.add_argument("--workers", type=positive_int, help="processes of --executor processes "
+                   "(default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
     e.add_argument("--json", help="write the result here")
     e.add_argument("--plot", help="write the figure here (.png, .svg or .pdf by the "
@@ -131,9 +137,10 @@ def parse_baselines(text: str) -> tuple[str, ...]:
                          f"{', '.join(BASELINES)}, got {text!r}") from None
 
 
-def run_experiment(args: argparse.Namespace) -> tuple[dict[str, Any], Any, Any]:
-    """(result, table function, plot function) of the experiment the arguments name."""
-    common = {"seed": args.seed, "cache": args.cache, "workers": args.workers,
+def run_experiment(args: argparse.Namespace, pool: Pool) -> tuple[dict[str, Any], Any, Any]:
+    """(result, table function, plot function) of the experiment the arguments name, its runs
+    in ``pool``."""
+    common = {"seed": args.seed, "cache": args.cache, "executor": pool,
               "quiet": args.quiet, "embodiment_name": args.embodiment,
               "features": args.features}
     quick = args.quick
@@ -232,6 +239,11 @@ def cmd_replot(args: argparse.Namespace) -> int:
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     """Run ``vtm-bt experiment``; exit 0 (the numbers are the result, not a verdict)."""
+    from vtm_bt.errors import InputError
+
+    if args.workers is not None and args.executor != "processes":
+        raise InputError("--workers", None, "only with --executor processes (local runs in "
+                         "this process, a Dask cluster has its own workers)")
     figure = None
     if args.json:  # a bad path fails now, not after the runs
         check_output(args.json, "--json", make_folder=True)
@@ -241,7 +253,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         figure = figure_path(args.plot)
         check_output(figure, "--plot", make_folder=True)
     started = time.monotonic()
-    result, table, plot = run_experiment(args)
+    with open_pool(args.executor, args.workers) as pool:  # no scheduler fails now, too
+        result, table, plot = run_experiment(args, pool)
     result["wall_time_s"] = round(time.monotonic() - started, 1)
     print(table(result))
     print(f"{args.name} took {result['wall_time_s']:.1f} s")

@@ -80,14 +80,17 @@ def map_key(world_file: Path, path: str, embodiment: str, features: str) -> str:
     """The cache key of a taught map: a hash of everything teaching depends on."""
     digest = hashlib.sha256()
     digest.update(world_file.read_bytes())
-    world = load_world(world_file)
-    textures = [t for t in [w.texture for w in world.walls] + [lm.texture for lm in
-                                                               world.landmarks]
-                if t.kind == "image" and t.path is not None]
-    for texture in sorted({str(t.path) for t in textures}):
-        digest.update(Path(texture).read_bytes())
+    for texture in image_textures(load_world(world_file)):
+        digest.update(texture.read_bytes())
     digest.update(f"|{path}|{embodiment}|{features}|map v{MAP_VERSION}".encode())
     return digest.hexdigest()[:16]
+
+
+def image_textures(world: WorldSpec) -> list[Path]:
+    """The image files of a world's wall and landmark textures, each once, sorted by name."""
+    textures = [w.texture for w in world.walls] + [lm.texture for lm in world.landmarks]
+    return sorted({Path(t.path) for t in textures if t.kind == "image" and t.path is not None},
+                  key=str)
 
 
 def cached_map(world: str | Path, path: str | None, embodiment: str, features: str,

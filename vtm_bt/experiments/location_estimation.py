@@ -16,13 +16,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from vtm_bt.experiments.common import cached_map, count, resolve_world, setting
-from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.parallel import Pool, run_jobs
 from vtm_bt.experiments.path_formation import PassJob, repeat_pass
+from vtm_bt.experiments.payload import pack
 from vtm_bt.experiments.stats import random_within_rates, within_rates
 from vtm_bt.localisation.bag_of_words import BagOfWords
 from vtm_bt.localisation.estimate import estimate_location, most_matches
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.vision.detection import PROPERTY_NAMES
+from vtm_bt.world.loader import load_world
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -46,7 +48,8 @@ def location_estimation(world: str = "maze9", path: str | None = "maze9", passes
                         subsets: tuple[str, ...] = tuple(SUBSETS), scale: str = "log",
                         words: int = 200, neighbours: tuple[int, ...] = NEIGHBOURS,
                         cache: str | None = None, workers: int | None = None,
-                        quiet: bool = False) -> dict[str, Any]:
+                        quiet: bool = False,
+                        executor: str | Pool = "processes") -> dict[str, Any]:
     """Experiment 2: success rate within n locations per property subset, with baselines.
 
     Args:
@@ -54,6 +57,7 @@ def location_estimation(world: str = "maze9", path: str | None = "maze9", passes
         subsets: names from ``SUBSETS``.
         scale: the property scale eq. 4.7 uses ("log" or "raw").
         words: visual words of the bag-of-words baseline.
+        executor, workers: where the passes go (``parallel.open_pool``).
 
     Returns:
         {"experiment", "world", "path", "passes", "locations", "observations", "neighbours",
@@ -69,9 +73,11 @@ def location_estimation(world: str = "maze9", path: str | None = "maze9", passes
     locations = sorted(taught.locations, key=lambda loc: loc.index)
     bow = BagOfWords.fit(np.concatenate([m.descriptors for m in taught.models]), locations,
                          words, seed)
-    jobs = [PassJob(world_file, map_file, embodiment_name, "eq4.9", seed + r,
-                    vocabulary=bow.vocabulary.centres) for r in range(passes)]
-    runs = run_jobs(repeat_pass, jobs, workers, "location estimation", quiet)
+    spec = load_world(world_file)
+    jobs = [PassJob(spec, embodiment_name, "eq4.9", seed + r, vocabulary=bow.vocabulary.centres)
+            for r in range(passes)]
+    runs = run_jobs(repeat_pass, jobs, workers, "location estimation", quiet,
+                    executor=executor, shared=pack(map_file, spec))
     stops = [s for run in runs for s in run["stops"]]
     true = [s["location"] for s in stops]
     rates, failed = {}, {}

@@ -1,10 +1,11 @@
 """Experiment 3 (thesis section 5.3): convergence to the target from random starts.
 
 Every run starts at a random pose in the path's ``starts`` circle (``common.sample_starts``) and
-runs the embodiment's navigation tree with ``vtm_bt.jobs.run_tree`` in a worker process, against
-the cached map. The result holds the per-run table (like Table 5.2), the summary (like Table
-5.1) and the convergence rate with its Clopper-Pearson limits (alpha = 0.01, figures 5.7 and
-5.9). The robustness studies (``studies``) reuse ``RunJob`` and ``navigation_run`` with a changed
+runs the embodiment's navigation tree with ``vtm_bt.jobs.run_tree`` on a worker (``parallel``),
+against the cached map, which reaches the workers with the tree as a ``payload.Payload``. The
+result holds the per-run table (like Table 5.2), the summary (like Table 5.1) and the
+convergence rate with its Clopper-Pearson limits (alpha = 0.01, figures 5.7 and 5.9). The
+robustness studies (``studies``) reuse ``RunJob`` and ``navigation_run`` with a changed
 world, lighting or a kidnapping.
 
 The baselines (``BASELINES``) run the same starts and seeds with one leaf's method swapped for
@@ -14,7 +15,6 @@ its peer: the estimator (most matches, bag of words, beside eq. 4.7) or the head
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,11 +34,11 @@ from vtm_bt.experiments.common import (
     sample_starts,
     setting,
 )
-from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.parallel import Pool, run_jobs
+from vtm_bt.experiments.payload import Payload, pack, unpack
 from vtm_bt.experiments.stats import clopper_pearson, rate_with_limits
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.jobs import run_tree
-from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.report import route_length
@@ -80,12 +80,11 @@ def check_baselines(names: tuple[str, ...]) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class RunJob:
-    """One navigation run (picklable).
+    """One navigation run (picklable); the tree and the map come with the payload.
 
     Attributes:
         run: the run's number (1-based, for tables).
-        tree, map_file: the tree file and the cached map.
-        world: a world file, or an already changed WorldSpec (occlusion, moving obstacles).
+        world: the world, changed or not (occlusion, moving obstacles).
         embodiment: binds the tree's leaves.
         start: start pose; seed: run seed (motion and camera noise, kidnapping).
         max_steps: step budget.
@@ -96,9 +95,7 @@ class RunJob:
     """
 
     run: int
-    tree: str
-    world: str | WorldSpec
-    map_file: str
+    world: WorldSpec
     embodiment: str
     start: Pose
     seed: int
@@ -152,30 +149,22 @@ class Kidnapper:
             session.driver.teleport(self.to)  # type: ignore[attr-defined]
 
 
-@functools.lru_cache(maxsize=2)
-def indexed(map_file: str) -> IndexedMap:
-    """The map file loaded and indexed once per worker process: a worker runs run after run
-    on one map, and indexing (the bag of words' k-means above all) takes seconds."""
-    return IndexedMap.from_map(load_map(map_file))
-
-
-def navigation_run(job: RunJob) -> dict[str, Any]:
-    """One run: the run_tree report plus "run" and, when kidnapped, "kidnapped_to"."""
-    world = job.world if isinstance(job.world, WorldSpec) else load_world(job.world)
-    index = indexed(job.map_file)
-    taught = index.taught
+def navigation_run(job: RunJob, payload: Payload) -> dict[str, Any]:
+    """One run: the run_tree report plus "run", "baseline" and, when kidnapped,
+    "kidnapped_to"; its "tree" and "map" are the client's files."""
+    unpacked = unpack(payload)
+    world = unpacked.world(job.world)
+    taught = unpacked.index.taught
     kidnapper = None
     if job.kidnap_after > 0:
         kidnapper = Kidnapper(world, world.path(taught.path), job.kidnap_after,
                               job.kidnap_radius, job.seed,
                               embodiment(job.embodiment).robot.radius + 0.05)
-    report = run_tree(job.tree, world, index, embodiment_name=job.embodiment, start=job.start,
-                      seed=job.seed, max_steps=job.max_steps,
+    report = run_tree(unpacked.tree, world, unpacked.index, embodiment_name=job.embodiment,
+                      start=job.start, seed=job.seed, max_steps=job.max_steps,
                       driver_options=dict(job.driver_options) or None, on_tick=kidnapper,
                       leaf_options=BASELINES[job.baseline] if job.baseline else None)
-    report["run"] = job.run
-    report["baseline"] = job.baseline
-    report["map"] = job.map_file
+    report.update(run=job.run, baseline=job.baseline, tree=payload.tree, map=payload.map_file)
     if kidnapper is not None:
         report["kidnapped_to"] = kidnapper.to.to_file() if kidnapper.to else None
         if kidnapper.to is None and report["reached"]:
@@ -218,7 +207,7 @@ def min_matches(tree: str | Path, embodiment_name: str) -> int | None:
 
 @dataclass(frozen=True)
 class Setup:
-    """What a set of runs on one world shares."""
+    """What a set of runs on one world shares (``payload``: what goes to the workers)."""
 
     world_file: str
     world: WorldSpec
@@ -228,6 +217,7 @@ class Setup:
     taught: TaughtMap
     embodiment: str
     max_steps: int
+    payload: Payload
 
 
 def prepare(world: str, path: str | None, embodiment_name: str, features: str,
@@ -243,7 +233,8 @@ def prepare(world: str, path: str | None, embodiment_name: str, features: str,
     tree_file = shipped.resolve("trees", tree, "--tree") if tree else default_tree(embodiment_name)
     return Setup(world_file, spec, path_spec, str(tree_file),
                  map_file, taught, embodiment_name,
-                 max_steps or default_max_steps(path_spec, emb.step))
+                 max_steps or default_max_steps(path_spec, emb.step),
+                 pack(map_file, spec, tree_file))
 
 
 def run_detail(report: dict[str, Any], spacing: float, threshold: int | None) -> dict[str, Any]:
@@ -274,11 +265,13 @@ def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 
                seed: int = 0, path: str | None = None, features: str = "orb",
                tree: str | None = None, max_steps: int | None = None,
                baselines: tuple[str, ...] = (), cache: str | None = None,
-               workers: int | None = None, quiet: bool = False) -> dict[str, Any]:
+               workers: int | None = None, quiet: bool = False,
+               executor: str | Pool = "processes") -> dict[str, Any]:
     """Experiment 3: ``runs`` runs from random starts (run r has seed ``seed + r``).
 
     Args:
         baselines: names from ``BASELINES``, each run on the same starts and seeds.
+        executor, workers: where the runs go (``parallel.open_pool``).
 
     Returns:
         {"experiment", "world", "path", "embodiment", "tree", "runs", "successes", "rate",
@@ -291,12 +284,13 @@ def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 
     margin = embodiment(embodiment_name).robot.radius + 0.05
     starts = sample_starts(setup.world, setup.path, runs, seed, margin)
     methods = ("", *baselines)
-    jobs = [RunJob(r + 1, setup.tree, setup.world_file, setup.map_file, embodiment_name,
-                   starts[r], seed + r, setup.max_steps, baseline=b)
+    threshold = min_matches(setup.tree, embodiment_name)  # a bad tree fails before the runs
+    jobs = [RunJob(r + 1, setup.world, embodiment_name, starts[r], seed + r, setup.max_steps,
+                   baseline=b)
             for b in methods for r in range(runs)]
-    reports = run_jobs(navigation_run, jobs, workers, f"navigation {setup.world.name}", quiet)
+    reports = run_jobs(navigation_run, jobs, workers, f"navigation {setup.world.name}", quiet,
+                       executor=executor, shared=setup.payload)
     spacing = location_spacing(setup.taught, setup.path)
-    threshold = min_matches(setup.tree, embodiment_name)
     details = {b: [run_detail(r, spacing, threshold) for r in reports[k * runs:(k + 1) * runs]]
                for k, b in enumerate(methods)}
     detail = details[""]

@@ -33,18 +33,19 @@ from vtm_bt.drivers.base import wait_until_idle
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import Embodiment, embodiment
 from vtm_bt.experiments.common import cached_map, count, resolve_world, result_world
-from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.parallel import Pool, run_jobs
+from vtm_bt.experiments.payload import Payload, pack, unpack
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.localisation.bag_of_words import BowVocabulary, view_words
 from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import heading_correction
-from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import Location, TaughtMap
 from vtm_bt.teaching import look_around
 from vtm_bt.vision.detector import Detector
 from vtm_bt.vision.properties import best_views
 from vtm_bt.world.loader import load_world
+from vtm_bt.world.spec import WorldSpec
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -55,10 +56,10 @@ MAX_TURN = math.radians(90.0)
 
 @dataclass(frozen=True)
 class PassJob:
-    """One seeded pass along a taught path (picklable).
+    """One seeded pass along a taught path (picklable); the map comes with the payload.
 
     Attributes:
-        world_file, map_file: where the world and the taught map are.
+        world: the world.
         embodiment: robot whose views and camera are used.
         method: "eq4.9" or "bearnav".
         seed: seeds the placement offsets and the walk noise.
@@ -68,8 +69,7 @@ class PassJob:
             word counts (experiment 2).
     """
 
-    world_file: str
-    map_file: str
+    world: WorldSpec
     embodiment: str
     method: str
     seed: int
@@ -88,19 +88,20 @@ def _ordered(taught: TaughtMap) -> list[Location]:
     return sorted(taught.locations, key=lambda loc: loc.index)
 
 
-def repeat_pass(job: PassJob) -> dict[str, Any]:
+def repeat_pass(job: PassJob, payload: Payload) -> dict[str, Any]:
     """Run one pass; returns {"seed", "method", "stops": [...]}, one stop per location with the
     pose (file form), "distance" (m) and "angle_deg" deviations from the trained pose, and with
     a vocabulary also "detections" (Detection list) and "words" (word counts)."""
     if job.method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {job.method!r}")
-    world, taught = load_world(job.world_file), load_map(job.map_file)
+    unpacked = unpack(payload)
+    world, indexed = unpacked.world(job.world), unpacked.index
+    taught = indexed.taught
     emb: Embodiment = embodiment(job.embodiment)
     locations = _ordered(taught)
     rng = np.random.default_rng(job.seed)
     driver = SimDriver(world, emb.robot, seed=job.seed,
                        start=_perturb(locations[0].pose, rng, job.offset))
-    indexed = IndexedMap.from_map(taught)
     detector = Detector(indexed.backend, indexed.bank, min_matches=taught.min_matches)
     vocabulary = BowVocabulary(job.vocabulary) if job.vocabulary is not None else None
     stops = []
@@ -154,7 +155,8 @@ def path_formation(world: str = "u_maze", paths: tuple[str, ...] = ("u6", "u11")
                    features: str = "orb", methods: tuple[str, ...] = METHODS,
                    offset: tuple[float, float] = (0.05, math.radians(5.0)),
                    restart: bool = False, cache: str | None = None,
-                   workers: int | None = None, quiet: bool = False) -> dict[str, Any]:
+                   workers: int | None = None, quiet: bool = False,
+                   executor: str | Pool = "processes") -> dict[str, Any]:
     """Experiment 1: per-location deviation of the reached from the trained pose.
 
     Args:
@@ -162,6 +164,7 @@ def path_formation(world: str = "u_maze", paths: tuple[str, ...] = ("u6", "u11")
         runs: passes per path and method (run r has seed ``seed + r`` for every method).
         offset: placement offsets (metres, radians), uniform within +-.
         restart: independent legs instead of one continuous pass (see the module docstring).
+        executor, workers: where the passes go (``parallel.open_pool``).
 
     Returns:
         {"experiment", "world", "embodiment", "runs", "seed", "methods", "paths": {name:
@@ -170,6 +173,7 @@ def path_formation(world: str = "u_maze", paths: tuple[str, ...] = ("u6", "u11")
         locations", "finding"}.
     """
     world_file = str(resolve_world(world))
+    spec = load_world(world_file)
     result: dict[str, Any] = {"experiment": "path-formation", "world": world_file,
                               "embodiment": embodiment_name, "runs": runs, "seed": seed,
                               "methods": list(methods), "restart": restart, "paths": {}}
@@ -177,9 +181,10 @@ def path_formation(world: str = "u_maze", paths: tuple[str, ...] = ("u6", "u11")
         map_file = str(cached_map(world_file, name, embodiment_name, features, cache, quiet))
         taught = load_map(map_file)
         locations = _ordered(taught)
-        jobs = [PassJob(world_file, map_file, embodiment_name, m, seed + r, offset, restart)
+        jobs = [PassJob(spec, embodiment_name, m, seed + r, offset, restart)
                 for m in methods for r in range(runs)]
-        passes = run_jobs(repeat_pass, jobs, workers, f"path formation {name}", quiet)
+        passes = run_jobs(repeat_pass, jobs, workers, f"path formation {name}", quiet,
+                          executor=executor, shared=pack(map_file, spec))
         gaps = [a.pose.distance_to(b.pose) for a, b in zip(locations, locations[1:],
                                                            strict=False)]
         result["paths"][name] = {

@@ -33,7 +33,7 @@ from vtm_bt.experiments.navigation import (
     prepare,
     run_detail,
 )
-from vtm_bt.experiments.parallel import run_jobs
+from vtm_bt.experiments.parallel import Pool, run_jobs
 from vtm_bt.experiments.stats import rate_with_limits
 from vtm_bt.world.free_space import free_space
 from vtm_bt.world.spec import Landmark, Obstacle, PathSpec, WorldSpec
@@ -135,7 +135,8 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
           seed: int = 0, values: tuple[float, ...] | None = None, path: str | None = None,
           features: str = "orb", tree: str | None = None, max_steps: int | None = None,
           mode: str = "remove", baselines: tuple[str, ...] = (), cache: str | None = None,
-          workers: int | None = None, quiet: bool = False) -> dict[str, Any]:
+          workers: int | None = None, quiet: bool = False,
+          executor: str | Pool = "processes") -> dict[str, Any]:
     """Run one study: ``runs`` runs per value, the convergence rate per value.
 
     Args:
@@ -143,6 +144,7 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
         values: the x values (default: the study's).
         mode: occlusion only, "remove" or "move".
         baselines: names from ``navigation.BASELINES``, each run on the same worlds and seeds.
+        executor, workers: where the runs go (``parallel.open_pool``).
 
     Returns:
         {"experiment", "study", "x", "values", "rates", "ci_low", "ci_high", "successes",
@@ -158,17 +160,17 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
     margin = embodiment(embodiment_name).robot.radius + 0.05
     starts = sample_starts(setup.world, setup.path, runs, seed, margin)
     methods = ("", *baselines)
+    threshold = min_matches(setup.tree, embodiment_name)  # a bad tree fails before the runs
     jobs = []
     for method in methods:
         for value in values:
             for r in range(runs):
-                job = RunJob(r + 1, setup.tree, setup.world_file, setup.map_file,
-                             embodiment_name, starts[r], seed + r, setup.max_steps,
-                             baseline=method)
+                job = RunJob(r + 1, setup.world, embodiment_name, starts[r], seed + r,
+                             setup.max_steps, baseline=method)
                 jobs.append(_vary(name, job, setup.world, setup.path, value, mode))
-    reports = run_jobs(navigation_run, jobs, workers, f"{name} {setup.world.name}", quiet)
+    reports = run_jobs(navigation_run, jobs, workers, f"{name} {setup.world.name}", quiet,
+                       executor=executor, shared=setup.payload)
     spacing = location_spacing(setup.taught, setup.path)
-    threshold = min_matches(setup.tree, embodiment_name)
     per_value = len(values) * runs
     curves = {m: _curve([run_detail(r, spacing, threshold)
                          for r in reports[k * per_value:(k + 1) * per_value]], values, runs)
