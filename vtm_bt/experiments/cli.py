@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from vtm_bt.experiments.parallel import Pool, open_pool, parse_executor
+from vtm_bt.experiments.runs_table import runs_csv, runs_rows
 from vtm_bt.jobs import positive_int, seed_argument
 from vtm_bt.outputs import check_output, write_text_or_keep
 
@@ -261,6 +262,10 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if args.json:
         write_text_or_keep(args.json, json.dumps(result, indent=2) + "\n", result)
         print(f"results written to {args.json}")
+        if runs_rows(result):
+            table_file = Path(args.json).with_suffix(".runs.csv")
+            write_text_or_keep(table_file, runs_csv(result), result)
+            print(f"one row per run written to {table_file}")
     if figure is not None:
         written = write_figure(plot, result, figure)
         print(f"figure written to {written}")
