@@ -17,8 +17,8 @@ import pytest
 
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import box_corners
-from vtm_bt.mapping.field import field_candidates
 from vtm_bt.world.loader import MAX_LENGTH_M, MAX_LOCATIONS, load_world
+from vtm_bt.world.route import field_candidates
 from vtm_bt.world.spec import WorldSpec
 
 SHIPPED = sorted((Path(__file__).parents[1] / "worlds").glob("*.yaml"))

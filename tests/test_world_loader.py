@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 from vtm_bt.errors import InputError
-from vtm_bt.mapping.field import field_candidates, training_locations
+from vtm_bt.mapping.field import training_locations
 from vtm_bt.world.loader import MAX_TEXT_CHARS, load_world, parse_world
+from vtm_bt.world.route import field_candidates
 from vtm_bt.world.spec import Circle, FieldSpec, PathSpec
 
 DATA = Path(__file__).parent / "data"

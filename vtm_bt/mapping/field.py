@@ -41,9 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.world.route import EPS, Route, bends
 from vtm_bt.world.spec import PathSpec
-
-_EPS = 1e-9
 
 
 @dataclass(frozen=True)
@@ -89,84 +88,16 @@ def training_locations(path: PathSpec,
             for i, (pose, view) in enumerate(poses)]
 
 
-class _Route:
-    """A polyline with arc-length lookup and projection."""
-
-    def __init__(self, points: np.ndarray) -> None:
-        points = np.asarray(points, dtype=float)
-        steps = np.diff(points, axis=0)
-        lengths = np.linalg.norm(steps, axis=1)
-        keep = lengths > _EPS
-        if not np.any(keep):
-            raise ValueError("a route needs at least two distinct points")
-        self.starts = points[:-1][keep]
-        self.lengths = lengths[keep]
-        self.dirs = steps[keep] / self.lengths[:, None]
-        self.cum = np.concatenate([[0.0], np.cumsum(self.lengths)])
-        self.length = float(self.cum[-1])
-
-    def segment_at(self, s: float) -> int:
-        """Index of the segment holding arc length s (a vertex belongs to the next one)."""
-        i = int(np.searchsorted(self.cum, s, side="right")) - 1
-        return min(max(i, 0), len(self.lengths) - 1)
-
-    def point_at(self, s: float) -> np.ndarray:
-        s = min(max(s, 0.0), self.length)
-        i = self.segment_at(s)
-        return self.starts[i] + self.dirs[i] * (s - self.cum[i])
-
-    def project(self, point: np.ndarray) -> float:
-        """Arc length of the route point nearest to ``point``."""
-        t = np.clip(np.einsum("ij,ij->i", point - self.starts, self.dirs), 0.0, self.lengths)
-        nearest = self.starts + self.dirs * t[:, None]
-        i = int(np.argmin(np.linalg.norm(nearest - point, axis=1)))
-        return float(self.cum[i] + t[i])
-
-
 def _left(direction: np.ndarray) -> np.ndarray:
     return np.array([-direction[1], direction[0]])
 
 
-def _turns(route: _Route) -> list[tuple[int, float]]:
-    """(vertex index k, signed turn from segment k - 1 to k in radians) of every bend."""
-    turns = []
-    for k in range(1, len(route.lengths)):
-        d_in, d_out = route.dirs[k - 1], route.dirs[k]
-        turn = math.atan2(d_in[0] * d_out[1] - d_in[1] * d_out[0], float(d_in @ d_out))
-        if abs(turn) >= _EPS:
-            turns.append((k, turn))
-    return turns
-
-
-def field_candidates(path: PathSpec) -> float:
-    """At most how many candidates ``path.field`` lays out before thinning (rows, corner fans,
-    target grid), in closed form: cheap however fine the spacing (inf beyond any float).
-
-    Raises:
-        ValueError: when the path has no field, or its route has zero length.
-    """
-    if path.field is None:
-        raise ValueError(f"path {path.name!r} has no field")
-    spacing = path.field.spacing
-    route = _Route(path.route)
-    rows = _floor(path.field.width / spacing + _EPS)
-    stations = _floor(route.length / spacing + _EPS) + 2.0
-    fans = sum(abs(turn) * rows * (rows + 1.0) / 2.0 + 2.0 * rows for _, turn in _turns(route))
-    side = 2.0 * _floor(path.target.radius / spacing + _EPS) + 1.0
-    return stations * (2.0 * rows + 1.0) + fans + side * side
-
-
-def _floor(value: float) -> float:
-    """math.floor that keeps inf (a float ratio can overflow to it)."""
-    return float(math.floor(value)) if math.isfinite(value) else value
-
-
-def _field_points(route: _Route, spacing: float, width: float, target_center: np.ndarray,
+def _field_points(route: Route, spacing: float, width: float, target_center: np.ndarray,
                   target_radius: float) -> list[np.ndarray]:
     """Candidate positions (rows, corner fans, target grid) before de-duplication."""
-    rows = int(math.floor(width / spacing + _EPS))
+    rows = int(math.floor(width / spacing + EPS))
     offsets = [j * spacing for j in range(-rows, rows + 1)]
-    arcs = list(np.arange(0.0, route.length + _EPS, spacing))
+    arcs = list(np.arange(0.0, route.length + EPS, spacing))
     if route.length - arcs[-1] > spacing / 2.0:
         arcs.append(route.length)
     points = []
@@ -174,7 +105,7 @@ def _field_points(route: _Route, spacing: float, width: float, target_center: np
         normal = _left(route.dirs[route.segment_at(s)])
         base = route.point_at(s)
         points += [base + off * normal for off in offsets]
-    for k, turn in _turns(route):
+    for k, turn in bends(route):
         d_in = route.dirs[k - 1]
         outside = -_left(d_in) if turn > 0 else _left(d_in)  # a left turn's outside: right
         start = math.atan2(outside[1], outside[0])
@@ -186,10 +117,10 @@ def _field_points(route: _Route, spacing: float, width: float, target_center: np
                 a = start + turn * m / (count + 1)
                 points.append(vertex + radius * np.array([math.cos(a), math.sin(a)]))
     final = route.dirs[-1]
-    n = int(math.floor(target_radius / spacing + _EPS))
+    n = int(math.floor(target_radius / spacing + EPS))
     for i in range(-n, n + 1):
         for j in range(-n, n + 1):
-            if math.hypot(i, j) * spacing <= target_radius + _EPS:
+            if math.hypot(i, j) * spacing <= target_radius + EPS:
                 points.append(target_center + spacing * (i * final + j * _left(final)))
     return points
 
@@ -199,7 +130,7 @@ def _field_poses(path: PathSpec, keep: Callable[[float, float], bool] | None
     """(pose with the steering heading, view heading) of every kept field location."""
     spec = path.field
     assert spec is not None
-    route = _Route(path.route)
+    route = Route(path.route)
     final_heading = math.atan2(route.dirs[-1][1], route.dirs[-1][0])
     candidates = _field_points(route, spec.spacing, spec.width, np.asarray(path.target.center),
                                path.target.radius)
@@ -224,6 +155,6 @@ def _field_poses(path: PathSpec, keep: Callable[[float, float], bool] | None
 
 def _direction(vector: np.ndarray, fallback: float) -> float:
     """The heading (radians) of ``vector``; ``fallback`` for a zero vector."""
-    if float(np.linalg.norm(vector)) <= _EPS:
+    if float(np.linalg.norm(vector)) <= EPS:
         return fallback
     return math.atan2(float(vector[1]), float(vector[0]))

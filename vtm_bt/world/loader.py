@@ -26,9 +26,9 @@ import numpy as np
 from vtm_bt import yaml_source
 from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.geometry import Pose, box_corners
-from vtm_bt.mapping.field import field_candidates
 from vtm_bt.world.free_space import clearance
 from vtm_bt.world.physics import WALL_RADIUS
+from vtm_bt.world.route import field_candidates
 from vtm_bt.world.spec import (
     Circle,
     FieldSpec,
