@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from py_trees.common import Access, Status
 
@@ -21,6 +21,8 @@ from vtm_bt.localisation.estimate import (
 )
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.pruning import PrunedChain
+from vtm_bt.trees.leaf_ports import EntryPort
+from vtm_bt.trees.params import NON_EMPTY, at_least, between
 from vtm_bt.vision.detection import PROPERTY_NAMES
 
 ESTIMATORS = ("eq4.7", "most-matches", "bag-of-words")
@@ -58,12 +60,14 @@ class EstimateLocation(Leaf):
 
     KEYS = {keys.DETECTIONS: Access.READ, keys.ESTIMATE: Access.WRITE,
             keys.OBJECTS: Access.WRITE}
+    PORTS = {"estimate": EntryPort(keys.ESTIMATE)}
 
     def __init__(self, name: str = "EstimateLocation",
                  method: Literal["eq4.7", "most-matches", "bag-of-words"] = "eq4.7",
-                 prune: bool = True, properties: list[str] | None = None, scale: str = "log",
-                 min_shared: int = 2, min_shared_fraction: float = 0.5,
-                 min_coverage: float = 0.3) -> None:
+                 prune: bool = True, properties: Annotated[list[str], NON_EMPTY] | None = None,
+                 scale: str = "log", min_shared: Annotated[int, at_least(1)] = 2,
+                 min_shared_fraction: Annotated[float, between(0, 1)] = 0.5,
+                 min_coverage: Annotated[float, between(0, 1)] = 0.3) -> None:
         super().__init__(name)
         if method not in ESTIMATORS:
             raise ValueError(f"method must be one of {ESTIMATORS}, not {method!r}")
@@ -136,9 +140,11 @@ class AtTarget(Leaf):
     """
 
     KEYS = {keys.ESTIMATE: Access.READ}
+    PORTS = {"estimate": EntryPort(keys.ESTIMATE)}
 
-    def __init__(self, name: str = "AtTarget", confirm: int = 2, min_shared: int = 3,
-                 misses: int = 0) -> None:
+    def __init__(self, name: str = "AtTarget", confirm: Annotated[int, at_least(1)] = 2,
+                 min_shared: Annotated[int, at_least(0)] = 3,
+                 misses: Annotated[int, at_least(0)] = 0) -> None:
         super().__init__(name)
         self.confirm = confirm
         self.min_shared = min_shared

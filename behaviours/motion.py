@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 from py_trees.common import Access, Status
 
@@ -15,6 +15,8 @@ from vtm_bt.localisation.bearnav import bearnav_correction
 from vtm_bt.localisation.heading import heading_correction, turn_for
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.model import Location, require_views
+from vtm_bt.trees.leaf_ports import EntryPort, InputPort
+from vtm_bt.trees.params import NONZERO, at_least, between
 
 
 class CorrectOrientation(DriverAction):
@@ -34,9 +36,12 @@ class CorrectOrientation(DriverAction):
 
     KEYS = {keys.ESTIMATE: Access.READ, keys.DETECTIONS: Access.READ,
             keys.CORRECTION: Access.WRITE}
+    PORTS = {"step": InputPort("set_step"), "estimate": EntryPort(keys.ESTIMATE)}
 
-    def __init__(self, name: str = "CorrectOrientation", step: float = 0.0,
-                 dead_band: float = 0.0, max_turn: float = 90.0,
+    def __init__(self, name: str = "CorrectOrientation",
+                 step: Annotated[float, at_least(0)] = 0.0,
+                 dead_band: Annotated[float, at_least(0)] = 0.0,
+                 max_turn: Annotated[float, between(0, 180, low_open=True)] = 90.0,
                  method: Literal["eq4.9", "bearnav"] = "eq4.9") -> None:
         super().__init__(name)
         if method not in ("eq4.9", "bearnav"):
@@ -45,9 +50,13 @@ class CorrectOrientation(DriverAction):
         if method == "bearnav":
             self.bb.register_key(keys.FEATURES, Access.READ)
             self.bb.register_key(keys.FRAMES, Access.READ)
-        self.step = math.radians(step)
+        self.set_step(step)
         self.dead_band = math.radians(dead_band)
         self.max_turn = math.radians(max_turn)
+
+    def set_step(self, step: float) -> None:
+        """The fixed turn, degrees (0: the full correction); also the ``step`` port's."""
+        self.step = math.radians(step)
 
     def setup(self, **kwargs: object) -> None:
         super().setup(**kwargs)
@@ -84,8 +93,10 @@ class StepForward(DriverAction):
     """Walk ``step`` metres straight ahead (Nao 0.25, Pioneer 0.05); counts the steps."""
 
     KEYS = {keys.STEPS: Access.WRITE}
+    PORTS = {"step": InputPort()}
 
-    def __init__(self, name: str = "StepForward", step: float = 0.25) -> None:
+    def __init__(self, name: str = "StepForward",
+                 step: Annotated[float, NONZERO] = 0.25) -> None:
         super().__init__(name)
         self.step = step
 
@@ -110,9 +121,15 @@ class Explore(DriverAction):
     """
 
     KEYS = {keys.OBJECTS: Access.WRITE}
+    PORTS = {"turn": InputPort("set_turn")}
 
-    def __init__(self, name: str = "Explore", turn: float = 45.0) -> None:
+    def __init__(self, name: str = "Explore",
+                 turn: Annotated[float, between(-360, 360)] = 45.0) -> None:
         super().__init__(name)
+        self.set_turn(turn)
+
+    def set_turn(self, turn: float) -> None:
+        """The turn, degrees counter-clockwise; also the ``turn`` port's."""
         self.turn = math.radians(turn)
 
     def start(self) -> Motion:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Annotated, Any
 
 from py_trees.common import Access, Status
 
@@ -14,6 +14,8 @@ from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.memory import DetectionMemory
+from vtm_bt.trees.leaf_ports import InputPort
+from vtm_bt.trees.params import FINITE, NON_EMPTY, at_least
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.detector import Detector
 from vtm_bt.vision.model import Frame, ViewFeatures
@@ -31,6 +33,10 @@ def scan_views(yaws_deg: Sequence[float],
     return views
 
 
+Angles = Annotated[list[Annotated[float, FINITE]], NON_EMPTY]
+"""A non-empty list of finite angles, degrees."""
+
+
 class LookAround(Leaf):
     """Capture frames from every camera at each head view; RUNNING while the head moves.
 
@@ -45,8 +51,8 @@ class LookAround(Leaf):
 
     KEYS = {keys.FRAMES: Access.WRITE}
 
-    def __init__(self, name: str = "LookAround", yaws: list[float] | None = None,
-                 pitches: list[float] | None = None) -> None:
+    def __init__(self, name: str = "LookAround", yaws: Angles | None = None,
+                 pitches: Angles | None = None) -> None:
         super().__init__(name)
         self.views = scan_views(yaws if yaws is not None else [0.0],
                                 pitches if pitches is not None else [0.0])
@@ -104,9 +110,10 @@ class Detect(Leaf):
 
     KEYS = {keys.FRAMES: Access.READ, keys.OBJECTS: Access.READ,
             keys.DETECTIONS: Access.WRITE, keys.FEATURES: Access.WRITE}
+    PORTS = {"min_matches": InputPort()}
 
-    def __init__(self, name: str = "Detect", min_matches: int = 7, verify: bool = True,
-                 forget_after: float = 20.0) -> None:
+    def __init__(self, name: str = "Detect", min_matches: Annotated[int, at_least(1)] = 7,
+                 verify: bool = True, forget_after: Annotated[float, at_least(0)] = 20.0) -> None:
         super().__init__(name)
         self.min_matches = min_matches
         self.verify = verify
@@ -120,6 +127,7 @@ class Detect(Leaf):
         self.memory.clear()
 
     def initialise(self) -> None:
+        self.detector.min_matches = self.min_matches  # the min_matches port may have changed it
         self._frames: list[Frame] = list(self.read(keys.FRAMES, []))
         self._look_started = min((f.time for f in self._frames), default=self.driver.now())
         self._subset = self.read(keys.OBJECTS)

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import replace
+from typing import Annotated, Any
 
 from py_trees.common import Access, Status
 
@@ -12,6 +13,8 @@ from vtm_bt import keys
 from vtm_bt.control.avoidance import Avoidance, AvoidParams, Command, Senses
 from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.ownership import Actuators, Motion
+from vtm_bt.trees.leaf_ports import InputPort
+from vtm_bt.trees.params import above, at_least, between
 
 STATUS = {"clear": Status.FAILURE, "evading": Status.RUNNING, "evaded": Status.SUCCESS,
           "boxed_in": Status.FAILURE}
@@ -31,12 +34,20 @@ class ObstacleAvoid(Leaf):
     """
 
     KEYS = {keys.NEAREST: Access.WRITE, keys.AVOIDING: Access.WRITE, keys.OBJECTS: Access.WRITE}
+    PORTS = {"range": InputPort("set_range")}
 
-    def __init__(self, name: str = "ObstacleAvoid", range: float = 0.4, turn: float = 45.0,
-                 clearance: float = 0.15, back_off: float = 0.1, wait: float = 4.0) -> None:
+    def __init__(self, name: str = "ObstacleAvoid", range: Annotated[float, above(0)] = 0.4,
+                 turn: Annotated[float, between(0, 180, low_open=True)] = 45.0,
+                 clearance: Annotated[float, at_least(0)] = 0.15,
+                 back_off: Annotated[float, at_least(0)] = 0.1,
+                 wait: Annotated[float, at_least(0)] = 4.0) -> None:
         super().__init__(name)
         self.params = AvoidParams(range=range, turn=math.radians(turn), clearance=clearance,
                                   back_off=back_off, wait=wait)
+
+    def set_range(self, range: float) -> None:
+        """The blocking range, metres (the ``range`` port's): from the next evasion on."""
+        self.params = replace(self.params, range=range)
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
@@ -48,6 +59,7 @@ class ObstacleAvoid(Leaf):
         self.bb.set(keys.AVOIDING, False)
 
     def initialise(self) -> None:
+        self.machine.params = self.params  # the range port may have changed it
         self.machine.reset()
 
     def update(self) -> Status:

@@ -45,6 +45,9 @@ class Reader(BehaviourWithPorts, register=False):
     INPUT_PORTS = {"target": PortInformation(data_type=str)}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
+    def update(self) -> Status:
+        return S if self.get_input("target") else F
+
 
 LEAVES = ("AtTarget", "Stop", "ObstacleAvoid", "LookAround", "Detect", "StepForward")
 NAO = {name: Dummy for name in LEAVES} | {"Queue": py_trees.behaviours.StatusQueue,
@@ -76,9 +79,12 @@ def test_yaml_and_xml_build_the_same_tree() -> None:
     # The same but for two nodes: where nav.yaml names py_trees' selector (memory false) and
     # retry, nav.xml's ReactiveFallback and RetryUntilSuccessful are BT.CPP's (SKIPPED; the
     # retry loops within a tick); below them, the same nodes.
+    # nav.yaml's subtree file is inlined; nav.xml's <SubTree ID="Arrived"> stays a node, over
+    # the same tree.
     (_, _, _, (y_arrived, y_avoid, y_retry)) = shape(yaml_tree.root)
-    (_, _, _, (x_arrived, x_avoid, x_retry)) = shape(xml_tree.root)
-    assert (y_arrived, y_avoid, y_retry[3]) == (x_arrived, x_avoid, x_retry[3])
+    (_, _, _, (x_subtree, x_avoid, x_retry)) = shape(xml_tree.root)
+    assert x_subtree[:3] == ("SubTree", "Arrived", {})
+    assert (y_arrived, y_avoid, y_retry[3]) == (x_subtree[3][0], x_avoid, x_retry[3])
     assert (type(xml_tree.root), xml_tree.root.name) == (controls.ReactiveFallback, "Navigate")
     assert (x_retry[:3]) == ("RetryUntilSuccessful", "Keep trying", {"limit": 3})
     root = yaml_tree.root
@@ -279,10 +285,10 @@ def test_subtree_cycle_names_the_chain() -> None:
     ({"Queue": {"queue": []}}, None,
      "parameter 'eventually' (one of 'success', 'failure', 'running', 'invalid' or None)"),
     ({"Stop": {"class": "py_trees.behaviours.Sucess"}}, "class",
-     "has no 'Sucess' (did you mean 'Success'?)"),
-    ({"Stop": {"class": "pathlib.Path"}}, "class", "a py_trees Behaviour subclass"),
-    ({"Stop": {"class": "no_such_pkg.Leaf"}}, "class", "cannot import 'no_such_pkg'"),
-    ({"Detect": {"mode": "{/nav/mode}"}}, "mode", "only for typed ports"),
+     "got 'py_trees.behaviours.Sucess' (did you mean 'py_trees.behaviours.Success'?)"),
+    ({"Stop": {"class": "pathlib.Path"}}, "class", "a registered leaf class for 'class'"),
+    ({"Stop": {"class": "no_such_pkg.Leaf"}}, "class", "entry-point group 'vtm_bt.leaves'"),
+    ({"Detect": {"mode": "{/nav/mode}"}}, "mode", "only for ports; its ports: none"),
     ({"retry": {"times": 0, "child": {"Stop": None}}}, "times", "at least 1"),
     ({"oneshot": {"policy": "on_sucessful_completion", "child": {"Stop": None}}}, "policy",
      "(did you mean 'on_successful_completion'?)"),
@@ -358,3 +364,32 @@ def test_yaml_aliases_are_refused_fast(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=r"alias\.yaml:line 5: a value instead of an alias "
                                          r"\(\*leaf\)"):
         load_tree(alias, REGISTRIES, embodiment="nao")
+
+
+@pytest.mark.parametrize(("fmt", "text", "where", "expected"), [
+    ("xml", '<root BTCPP_format="4">\n<BehaviorTree ID="t"><Stop/></BehaviorTree></root>', "",
+     'an embodiment (<root embodiment="..."> in the file, or --embodiment), one of nao, '
+     "pioneer"),
+    ("xml", '<root BTCPP_format="4"\n      embodiment="pionner">\n<BehaviorTree ID="t"><Stop/>'
+     "</BehaviorTree></root>", ":line 1", "an embodiment among nao, pioneer, got 'pionner' "
+     "(did you mean 'pioneer'?)"),
+    ("yaml", "root: {Stop: {}}\n", "", "an embodiment ('embodiment:' in the file, or "
+     "--embodiment), one of nao, pioneer"),
+    ("yaml", "name: t\nembodiment: naoo\nroot: {Stop: {}}\n", ":line 2",
+     "an embodiment among nao, pioneer, got 'naoo' (did you mean 'nao'?)"),
+])
+def test_embodiment_errors_speak_the_dialect_with_the_line(tmp_path: Path, fmt: str, text: str,
+                                                           where: str, expected: str) -> None:
+    path = tmp_path / f"t.{fmt}"
+    path.write_text(text)
+    with pytest.raises(InputError) as caught:
+        load_tree(path, REGISTRIES)
+    assert str(caught.value) == f"{path}{where}: {expected}"
+
+
+def test_typed_port_constants_survive_the_runner_clearing_the_blackboard(harness) -> None:
+    registries = {"nao": {**SHIPPED["nao"], "Reader": Reader}}
+    h = harness({"embodiment": "nao", "root": {"Reader": {"target": "hall"}}},
+                registries=registries)
+    # the Session cleared the blackboard, then wrote the tree's initial values
+    assert h.tick() == S and h.node("Reader").get_input("target") == "hall"

@@ -15,8 +15,8 @@ from py_trees.behaviour import Behaviour
 
 from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees import scripting
-from vtm_bt.trees.nodes import actions, conditions, controls, decorators
-from vtm_bt.trees.nodes.ports import Port
+from vtm_bt.trees.nodes import actions, conditions, controls, decorators, nav2
+from vtm_bt.trees.nodes.ports import ROOT, Port, Scope
 from vtm_bt.trees.spec import KINDS, NodeSpec, Ref, ScriptSpec
 
 Maker = Callable[[NodeSpec, str, list[Behaviour], dict[str, Any]], Behaviour]
@@ -46,8 +46,7 @@ def prepare(node: NodeSpec) -> dict[str, Any]:
         if opt.role == "script":
             ready[name] = parse_script(node.script(name, value))
         elif opt.role == "port" and isinstance(value, Ref):
-            check = (opt.valid, opt.words) if opt.valid is not None else None
-            ready[name] = Port(name, opt.hint, key=value.key, check=check)
+            ready[name] = Port(name, opt.hint, key=value.key, check=opt.check)
         elif opt.role == "port":
             ready[name] = Port(name, opt.hint, constant=value)
         else:
@@ -55,10 +54,11 @@ def prepare(node: NodeSpec) -> dict[str, Any]:
     return ready
 
 
-def attach_conditions(node: NodeSpec, behaviour: Behaviour) -> Behaviour:
-    """Give a built behaviour the node's pre/post-condition scripts, layer by layer."""
+def attach_conditions(node: NodeSpec, behaviour: Behaviour, scope: Scope = ROOT) -> Behaviour:
+    """Give a built behaviour the node's pre/post-condition scripts, layer by layer, run in
+    ``scope``."""
     for layer in node.conditions:
-        conditions.attach(behaviour, {s.option: parse_script(s) for s in layer})
+        conditions.attach(behaviour, {s.option: parse_script(s) for s in layer}, scope)
     return behaviour
 
 
@@ -196,4 +196,9 @@ MAKERS: dict[str, Maker] = {
     "unset_blackboard": _action(actions.UnsetBlackboard),
     "script": _action(actions.ScriptNode),
     "script_condition": _action(actions.ScriptCondition),
+    # Nav2's control nodes
+    "pipeline_sequence": _control(nav2.PipelineSequence),
+    "recovery_node": _control(nav2.RecoveryNode),
+    "round_robin": _control(nav2.RoundRobin),
+    "rate_controller": _decorator(nav2.RateController),
 }

@@ -10,25 +10,30 @@ Attribute strings from XML files are first converted with py_trees'
 ``ports_utils.convert_str_to_type`` (bool words, numbers, ``;``/``,`` separated lists, enums,
 Optional) - the same conversion py_trees' own XML parser and typed ports use - and then checked
 like YAML values.
+
+**Constraints** are annotations: ``step: Annotated[float, above(0)]`` is a float that must be
+finite and above 0. :func:`coerce` checks them (raising :class:`OutOfRange`), so a leaf declares
+what it accepts once, in its signature, and the same check refuses a bad value written in a tree
+file (at load, with the file and line) and one read from the blackboard by a ``{key}`` port (at
+the tick). Every numeric check (:func:`above`, :func:`at_least`, :func:`between`) also refuses
+NaN and the infinities; :data:`FINITE` alone only those, :data:`NONZERO` those and 0;
+:data:`NON_EMPTY` an empty list.
 """
 
 from __future__ import annotations
 
 import enum
 import functools
-import importlib
 import inspect
+import math
 import types
 import typing
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-import py_trees
 from py_trees.ports_utils import convert_str_to_type
-
-from vtm_bt.errors import did_you_mean
 
 #: Constructor parameters the loader itself fills in; a tree file cannot set them.
 RESERVED = frozenset({"self", "name", "behaviour_class_name"})
@@ -36,6 +41,83 @@ RESERVED = frozenset({"self", "name", "behaviour_class_name"})
 
 class TypeMismatch(ValueError):
     """A value does not fit an annotation; the message says what was expected."""
+
+
+class OutOfRange(ValueError):
+    """A value of the right type outside what the option accepts; the message says what does.
+
+    Attributes:
+        value: the value, in the option's type.
+    """
+
+    def __init__(self, words: str, value: Any) -> None:
+        super().__init__(words)
+        self.value = value
+
+
+@dataclass(frozen=True)
+class Check:
+    """A constraint on a value (``Annotated`` metadata, or an option's): ``test`` says whether
+    a value passes, ``words`` what passes ("above 0")."""
+
+    test: Callable[[Any], bool]
+    words: str
+
+    def __call__(self, value: Any) -> Any:
+        """Return ``value`` when it passes.
+
+        Raises:
+            OutOfRange: it does not.
+        """
+        if not self.test(value):
+            raise OutOfRange(self.words, value)
+        return value
+
+
+def _finite(value: Any) -> bool:
+    return not isinstance(value, float) or math.isfinite(value)
+
+
+def above(low: float) -> Check:
+    """A finite number above ``low``."""
+    return Check(lambda v: _finite(v) and v > low, f"a finite number above {low:g}")
+
+
+def at_least(low: float, words: str = "") -> Check:
+    """A finite number at least ``low`` (``words`` replace the default description)."""
+    return Check(lambda v: _finite(v) and v >= low, words or f"a finite number at least {low:g}")
+
+
+def between(low: float, high: float, low_open: bool = False) -> Check:
+    """A finite number from ``low`` (excluded with ``low_open``) to ``high`` (included)."""
+    return Check(lambda v: _finite(v) and (v > low if low_open else v >= low) and v <= high,
+                 f"a finite number {'above' if low_open else 'from'} {low:g} "
+                 f"{'and at most' if low_open else 'to'} {high:g}")
+
+
+FINITE = Check(_finite, "a finite number (not nan or inf)")
+NONZERO = Check(lambda v: _finite(v) and v != 0, "a finite number other than 0")
+NON_EMPTY = Check(lambda v: len(v) > 0, "a non-empty list")
+
+
+def checks_of(hint: Any) -> tuple[Any, tuple[Check, ...]]:
+    """An annotation without its constraints, and the constraints: ``Annotated[float, c]`` ->
+    ``(float, (c,))``; any other hint -> ``(hint, ())``."""
+    if typing.get_origin(hint) is Annotated:
+        base, *extras = typing.get_args(hint)
+        return base, tuple(e for e in extras if isinstance(e, Check))
+    return hint, ()
+
+
+def plain(hint: Any) -> Any:
+    """An annotation without the constraints anywhere inside it (for py_trees' conversion)."""
+    hint = checks_of(hint)[0]
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return functools.reduce(lambda a, b: a | b, (plain(a) for a in args))
+    if origin is list and args:
+        return list[plain(args[0])]  # type: ignore[misc]
+    return hint
 
 
 @dataclass(frozen=True)
@@ -62,7 +144,7 @@ def behaviour_class(factory: Callable[..., Any]) -> type | None:
 
 def _hints_of(func: Callable[..., Any]) -> dict[str, Any]:
     try:
-        return typing.get_type_hints(func)
+        return typing.get_type_hints(func, include_extras=True)
     except Exception:  # unresolvable forward references: check nothing rather than guess
         return {}
 
@@ -109,6 +191,7 @@ def accepted_parameters(factory: Callable[..., Any]) -> Accepted:
 
 def describe(hint: Any) -> str:
     """Return a type annotation in words: ``float``, ``list of float``, ``int or None``."""
+    hint = checks_of(hint)[0]
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if hint is Any:
         return "any value"
@@ -133,11 +216,21 @@ def coerce(value: Any, hint: Any) -> Any:
     """Check a value (as YAML gives it) against a type annotation and return it in that type.
 
     float accepts int (returned as float); bool does not accept int, nor int bool; lists become
-    tuples for tuple annotations; enum members are given by name; Path accepts str.
+    tuples for tuple annotations; enum members are given by name; Path accepts str. The
+    constraints of an ``Annotated`` hint are checked after the type.
 
     Raises:
         TypeMismatch: the value does not fit; the message names what was expected.
+        OutOfRange: it fits the type but not a constraint.
     """
+    hint, checks = checks_of(hint)
+    checked = _coerce(value, hint)
+    for check in checks:
+        check(checked)
+    return checked
+
+
+def _coerce(value: Any, hint: Any) -> Any:
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     expected = describe(hint)
     if hint is Any or hint is object:
@@ -205,11 +298,12 @@ def from_text(text: str, hint: Any) -> Any:
 
     Raises:
         TypeMismatch: the text does not convert.
+        OutOfRange: it converts, outside the hint's constraints.
     """
-    if hint is Any or hint is str:
-        return text
+    if plain(hint) is Any or plain(hint) is str:
+        return coerce(text, hint)
     try:
-        _, converted = convert_str_to_type(text, hint)
+        _, converted = convert_str_to_type(text, plain(hint))
     except (ValueError, TypeError):
         converted = text
     return coerce(converted, hint)
@@ -222,30 +316,3 @@ def type_name(value: Any) -> str:
     if isinstance(value, Mapping):
         return "mapping"
     return type(value).__name__
-
-
-def import_behaviour(dotted: str) -> type[py_trees.behaviour.Behaviour]:
-    """Import ``package.module.Class`` and check that it is a py_trees Behaviour subclass.
-
-    Raises:
-        TypeMismatch: the path is malformed, cannot be imported, or is not a Behaviour.
-    """
-    module_name, _, class_name = dotted.rpartition(".")
-    if not module_name:
-        raise TypeMismatch(f"a dotted path 'package.module.Class' for 'class', got {dotted!r}")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as error:
-        raise TypeMismatch(
-            f"an importable module for 'class', cannot import '{module_name}' ({error})"
-        ) from error
-    if not hasattr(module, class_name):
-        public = [n for n in dir(module) if not n.startswith("_")]
-        raise TypeMismatch(
-            f"a class for 'class', module '{module_name}' has no '{class_name}'"
-            + did_you_mean(class_name, public)
-        )
-    found = getattr(module, class_name)
-    if not (inspect.isclass(found) and issubclass(found, py_trees.behaviour.Behaviour)):
-        raise TypeMismatch(f"a py_trees Behaviour subclass for 'class', got '{dotted}'")
-    return found

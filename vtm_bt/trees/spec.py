@@ -7,7 +7,7 @@ so that errors found while building still name the file and the line.
 
 :data:`KINDS` is the table of every node kind besides leaves and subtrees: its YAML name, its
 options (YAML keys; XML attributes, BT.CPP's port names), how many children it takes and the
-BT.CPP tags that spell it in XML. Two families (docs/trees.md):
+BT.CPP tags that spell it in XML. Three families (docs/trees.md):
 
 - py_trees' own nodes, the YAML dialect's original kinds: ``sequence``, ``selector``
   {memory = false}; ``parallel`` {policy, selected, synchronise}; ``inverter``, ``retry``
@@ -18,11 +18,15 @@ BT.CPP tags that spell it in XML. Two families (docs/trees.md):
   snake_case of their tag (``Fallback`` -> ``fallback``), or, where that is one of the names
   above, of BT.CPP's class (``Parallel`` -> ``parallel_node``, ``Inverter`` ->
   ``inverter_node``, ``Repeat`` -> ``repeat_node``); ``Timeout`` is ``timeout`` with ``msec``.
+- Nav2's control nodes with Nav2's semantics (``vtm_bt.trees.nodes.nav2``), named the same
+  way: ``pipeline_sequence``, ``recovery_node``, ``round_robin``, ``rate_controller``.
+
+XML's ``<SubTree>`` is no row of the table: it becomes a :data:`SCOPED_SUBTREE` node.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, get_origin
 
@@ -30,6 +34,7 @@ from vtm_bt.trees import params
 from vtm_bt.trees.nodes.base import StatusName
 from vtm_bt.trees.nodes.conditions import CONDITIONS
 from vtm_bt.trees.nodes.ports import from_text, reference
+from vtm_bt.trees.params import Check
 
 PolicyName = Literal["success_on_all", "success_on_one", "success_on_selected"]
 OneShotPolicyName = Literal["on_successful_completion", "on_completion"]
@@ -41,21 +46,14 @@ ABSENT: Any = object()
 """Opt.default of an option that may be left out, without a value then."""
 
 
-class OutOfRange(ValueError):
-    """A value of the right type outside what the option accepts; the message says what does.
-
-    Attributes:
-        value: the value, in the option's type.
-    """
-
-    def __init__(self, words: str, value: Any) -> None:
-        super().__init__(words)
-        self.value = value
-
-
 @dataclass(frozen=True)
 class Ref:
-    """A ``{key}`` given for a BT.CPP input port: the entry is read at every tick."""
+    """A ``{key}`` given for a BT.CPP input port: the entry is read at every tick.
+
+    Attributes:
+        key: the blackboard name as written (``{=}``: the port's own name), resolved in the
+            node's scope when the tree is built (``nodes.ports.Scope``).
+    """
 
     key: str
 
@@ -67,7 +65,7 @@ class Opt:
     Attributes:
         hint: the type of its values (checked with ``params.coerce``).
         default: its value when left out, or REQUIRED, or ABSENT.
-        valid: what a value must also satisfy, with ``words`` saying it ("at least 1").
+        check: what a value must also satisfy ("at least 1"), or None.
         role: ``"value"``; ``"port"``, a BT.CPP input port, which may also be a ``{key}``;
             ``"output"``, a BT.CPP output port, which must be a ``{key}``; ``"script"``, a
             script, parsed when the tree loads.
@@ -77,8 +75,7 @@ class Opt:
 
     hint: Any
     default: Any = REQUIRED
-    valid: Callable[[Any], bool] | None = None
-    words: str = ""
+    check: Check | None = None
     role: Literal["value", "port", "output", "script"] = "value"
     xml: bool = True
     yaml: bool = True
@@ -96,7 +93,7 @@ class Opt:
 
         Raises:
             params.TypeMismatch: wrong type (the message names the type expected).
-            OutOfRange: outside ``valid``.
+            OutOfRange: outside ``check``.
         """
         key = reference(value, name)
         if self.role == "output":
@@ -113,9 +110,7 @@ class Opt:
             checked = from_text(value, self.hint)
         else:
             checked = params.coerce(value, self.hint)
-        if self.valid is not None and not self.valid(checked):
-            raise OutOfRange(self.words, checked)
-        return checked
+        return self.check(checked) if self.check is not None else checked
 
 
 def port(hint: Any, default: Any = REQUIRED, **extra: Any) -> Opt:
@@ -123,13 +118,10 @@ def port(hint: Any, default: Any = REQUIRED, **extra: Any) -> Opt:
     return Opt(hint, default, role="port", **extra)
 
 
-def _at_least(low: float, words: str) -> dict[str, Any]:
-    return {"valid": lambda value: value >= low, "words": words}
-
-
-COUNT = _at_least(-1, "at least -1 (-1: for ever)")
-MSEC = _at_least(0, "at least 0 (milliseconds)")
-NAMED = {"valid": bool, "words": "a non-empty blackboard name"}
+COUNT = {"check": params.at_least(-1, "at least -1 (-1: for ever)")}
+MSEC = {"check": params.at_least(0, "at least 0 (milliseconds)")}
+COUNTED = {"check": params.at_least(0, "at least 0")}
+NAMED = {"check": Check(bool, "a non-empty blackboard name")}
 
 Arity = tuple[int, int | None]
 """(fewest, most) children; most None: no limit."""
@@ -200,11 +192,12 @@ KINDS: dict[str, Kind] = {
                       "selected": Opt(list[str], ABSENT), "synchronise": Opt(bool, ABSENT)},
                      MANY, name="Parallel"),
     "inverter": Kind({}, name="Inverter"),
-    "retry": Kind({"times": Opt(int, **_at_least(1, "at least 1"))}, name="Retry"),
-    "timeout": Kind({"seconds": Opt(float, valid=lambda s: s > 0, words="above 0", xml=False),
+    "retry": Kind({"times": Opt(int, check=params.at_least(1, "at least 1"))}, name="Retry"),
+    "timeout": Kind({"seconds": Opt(float, check=params.above(0), xml=False),
                      "msec": port(int, **MSEC, yaml=False)}, tags={"Timeout": {}}),
-    "repeat": Kind({"times": Opt(int, valid=lambda t: t >= 1 or t == -1,
-                                 words="at least 1 (or -1: forever)")}, name="Repeat"),
+    "repeat": Kind({"times": Opt(int, check=Check(lambda t: t >= 1 or t == -1,
+                                                  "at least 1 (or -1: forever)"))},
+                   name="Repeat"),
     "oneshot": Kind({"policy": Opt(OneShotPolicyName, "on_successful_completion")},
                     name="OneShot"),
     "failure_is_success": Kind({}, name="FailureIsSuccess"),
@@ -246,6 +239,13 @@ KINDS: dict[str, Kind] = {
     "script": Kind({"code": Opt(str, role="script")}, LEAF_LIKE, {"Script": {}}),
     "script_condition": Kind({"code": Opt(str, role="script")}, LEAF_LIKE,
                              {"ScriptCondition": {}}),
+    # Nav2's control nodes (vtm_bt.trees.nodes.nav2)
+    "pipeline_sequence": Kind({}, MANY, {"PipelineSequence": {}}),
+    "recovery_node": Kind({"number_of_retries": port(int, 1, **COUNTED)}, (2, 2),
+                          {"RecoveryNode": {}}),
+    "round_robin": Kind({"wrap_around": port(bool, False)}, MANY, {"RoundRobin": {}}),
+    "rate_controller": Kind({"hz": port(float, 10.0, check=params.above(0))}, ONE,
+                            {"RateController": {}}),
 }
 
 #: BT.CPP tag -> (kind, the options the tag fixes).
@@ -263,15 +263,35 @@ UNSUPPORTED: dict[str, tuple[str, str]] = {
 }
 
 
+#: BehaviorTree.CPP 3's names that BT.CPP 4 renamed or dropped (its convert_v3_to_v4.py and
+#: bt_factory.cpp) -> what BT.CPP 4 writes instead.
+BTCPP3_NAMES: dict[str, str] = {
+    "SequenceStar": "SequenceWithMemory",
+    "SubTreePlus": "SubTree",
+    "RetryUntilSuccesful": "RetryUntilSuccessful",
+    "BlackboardCheckInt": "Precondition or ScriptCondition",
+    "BlackboardCheckDouble": "Precondition or ScriptCondition",
+    "BlackboardCheckString": "Precondition or ScriptCondition",
+    "BlackboardCheckBool": "Precondition or ScriptCondition",
+}
+
+
 def unsupported(name: str) -> str | None:
-    """The message for a BT.CPP built-in vtm-bt lacks (by tag or YAML spelling), else None."""
+    """The message for a BT.CPP built-in vtm-bt lacks (by tag or YAML spelling), or a BT.CPP 3
+    name, else None."""
     for tag, (spelling, why) in UNSUPPORTED.items():
         if name in (tag, spelling):
             return f"BT.CPP built-in {tag} is not supported: {why}"
+    if name in BTCPP3_NAMES:
+        return (f"a BT.CPP 4 node, got {name}, BT.CPP 3's name: BT.CPP 4 (and vtm-bt) write "
+                f"{BTCPP3_NAMES[name]}")
     return None
 
 
 SUBTREE = "subtree"
+"""The YAML ``subtree: {file}``: the other file's root, inlined (an include)."""
+SCOPED_SUBTREE = "scoped_subtree"
+"""An XML ``<SubTree ID>``: a node of its own over the other tree, with a blackboard scope."""
 LEAF = "leaf"
 
 #: Every kind a YAML node key may name besides a leaf.
@@ -308,8 +328,9 @@ class NodeSpec:
         where: its place there: ``"line 12"`` or a key path.
         name: the ``name:`` given, else None (the builder picks a default).
         options: the kind's options, checked and complete (defaults filled in; ABSENT ones
-            left out; ``{key}`` ports as :class:`Ref`; scripts as their text); for a subtree
-            ``{"file": path}``.
+            left out; ``{key}`` ports as :class:`Ref`; scripts as their text); for a YAML
+            subtree ``{"file": path}``; for an XML SubTree ``{"id": tree ID, "ports": {port:
+            attribute text}, "autoremap": bool}``, its tree's root the one child.
         children: child nodes (one for a decorator).
         leaf: the leaf name (kind ``"leaf"``).
         params: leaf parameters as written (``class`` included).
@@ -337,6 +358,12 @@ class NodeSpec:
     def place_of(self, param: str) -> str:
         """Return the place of one parameter (its own line when known)."""
         return self.param_where.get(param, self.where)
+
+    @property
+    def class_param(self) -> str:
+        """The parameter that picks a leaf's class: ``_class`` in XML (BT.CPP ignores
+        attributes that start with ``_``), ``class`` in YAML."""
+        return "_class" if self.tag is not None else "class"
 
     @property
     def owner(self) -> str:
@@ -370,6 +397,8 @@ class TreeSpec:
         blackboard: initial blackboard values, ``"/ns/key" -> value``.
         root: the root node.
         source: the file (or ``<dict>``).
+        embodiment_where: the place the file names its embodiment, or None.
+        xml: the file is BT.CPP XML (errors about it speak XML).
     """
 
     name: str
@@ -377,3 +406,5 @@ class TreeSpec:
     blackboard: dict[str, Any]
     root: NodeSpec
     source: str
+    embodiment_where: str | None = None
+    xml: bool = False

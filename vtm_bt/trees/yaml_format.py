@@ -18,6 +18,7 @@ from vtm_bt import yaml_source
 from vtm_bt.errors import InputError, did_you_mean
 from vtm_bt.trees import params
 from vtm_bt.trees.nodes.conditions import CONDITIONS
+from vtm_bt.trees.params import OutOfRange
 from vtm_bt.trees.spec import (
     ABSENT,
     BUILTIN_KINDS,
@@ -27,7 +28,6 @@ from vtm_bt.trees.spec import (
     SUBTREE,
     Kind,
     NodeSpec,
-    OutOfRange,
     TreeSpec,
     count_words,
     unsupported,
@@ -106,6 +106,7 @@ def parse_document(doc: Any, source: str, default_name: str = "tree") -> TreeSpe
         blackboard=dict(board),
         root=root,
         source=source,
+        embodiment_where=_place(doc, "embodiment", "embodiment") if "embodiment" in doc else None,
     )
 
 

@@ -50,5 +50,10 @@ tick, so a Timeout fails, and a Delay ticks its child, at the first tick at or a
 
 **Scripts** (``vtm_bt.trees.scripting``) are parsed when the tree loads and run at the tick,
 against the node's blackboard client; see ``ports`` for how BT.CPP's blackboard names map onto
-vtm-bt's keys, and ``conditions`` for the pre- and post-condition attributes.
+vtm-bt's keys (and the blackboard scope of each SubTree, ``decorators.SubTree``), and
+``conditions`` for the pre- and post-condition attributes.
+
+**Nav2's control nodes** (``nav2``: PipelineSequence, RecoveryNode, RoundRobin,
+RateController) are not BT.CPP built-ins but follow the same conventions, with Nav2's
+semantics.
 """

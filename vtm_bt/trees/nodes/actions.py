@@ -48,14 +48,16 @@ class SetBlackboard(Boarded):
         target = self.output_key.value(self)
         source = self.value.key
         if source is not None and not self.board.contains(source):
-            raise RuntimeError(f"{self.name}: port 'value' reads {source}, which holds no value")
+            raise RuntimeError(f"{self.name}: port 'value' reads {self.board.scope.key(source)}, "
+                               "which holds no value")
         new = self.board.get(source) if source is not None else self.value.constant
         current = self.board.get(target) if self.board.contains(target) else None
         if isinstance(new, str) and isinstance(current, bool | int | float):
             try:
                 new = convert(new, type(current))
             except params.TypeMismatch as error:
-                raise RuntimeError(f"{self.name}: can't write {new!r} over {target}, which "
+                raise RuntimeError(f"{self.name}: can't write {new!r} over "
+                                   f"{self.board.scope.key(target)}, which "
                                    f"holds {current!r} ({error})") from error
         self.board.set(target, new)
         return SUCCESS

@@ -15,7 +15,7 @@ import py_trees
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
-from vtm_bt.trees.nodes.ports import BlackboardVariables
+from vtm_bt.trees.nodes.ports import ROOT, BlackboardVariables, Scope
 from vtm_bt.trees.scripting import Script, ScriptError, truthy
 
 SUCCESS, FAILURE, RUNNING, INVALID = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
@@ -102,12 +102,15 @@ def halt(children: Iterable[Behaviour]) -> None:
 
 
 class Boarded(Behaviour):
-    """A node that reads ports or runs scripts: its blackboard, made when first used."""
+    """A node that reads ports or runs scripts: its blackboard, made when first used, in the
+    node's ``scope`` (the main tree's unless the loader set the scope of a SubTree)."""
+
+    scope: Scope = ROOT
 
     @cached_property
     def board(self) -> BlackboardVariables:
         """The node's blackboard client, as the scripts' ``Variables``."""
-        return BlackboardVariables(self.attach_blackboard_client())
+        return BlackboardVariables(self.scope.client(self), self.scope)
 
 
 def run_script(board: BlackboardVariables, script: Script, condition: bool = False) -> Any:

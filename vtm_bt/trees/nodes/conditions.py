@@ -11,7 +11,8 @@ halted while RUNNING.
 The scripts are attached to the node itself, so that the node reports the status BT.CPP gives
 it and the tree keeps the shape of the file: :func:`attach` replaces the node's ``tick`` and
 ``stop`` by wrappers that run the scripts around the originals. The scripts read and write the
-blackboard through a client of the node's own.
+blackboard through a client of the node's own, in the scope of the tree the node is in (a
+``<SubTree>``'s own conditions run in the scope of the tree that holds it, as in BT.CPP).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from vtm_bt.trees.nodes.base import (
     run_script,
     unmark,
 )
-from vtm_bt.trees.nodes.ports import BlackboardVariables
+from vtm_bt.trees.nodes.ports import ROOT, BlackboardVariables, Scope
 from vtm_bt.trees.scripting import Script
 
 #: The preconditions in BT.CPP's order of evaluation, each with (the script result that decides,
@@ -55,12 +56,14 @@ class Conditions:
     Args:
         node: the node (any py_trees behaviour).
         scripts: condition attribute (``_skipIf``, ...) -> its parsed script.
+        scope: the blackboard scope the scripts run in.
     """
 
-    def __init__(self, node: Behaviour, scripts: Mapping[str, Script]) -> None:
+    def __init__(self, node: Behaviour, scripts: Mapping[str, Script], scope: Scope = ROOT
+                 ) -> None:
         self.node = node
         self.scripts = dict(scripts)
-        self.board = BlackboardVariables(node.attach_blackboard_client(f"{node.name} conditions"))
+        self.board = BlackboardVariables(scope.client(node, f"{node.name} conditions"), scope)
         self.inner_tick = node.tick
         self.inner_stop = node.stop
 
@@ -110,9 +113,10 @@ class Conditions:
             self._run("_onHalted")
 
 
-def attach(node: Behaviour, scripts: Mapping[str, Script]) -> Behaviour:
-    """Give ``node`` its condition scripts (see the module docstring); return the node."""
-    conditions = Conditions(node, scripts)
+def attach(node: Behaviour, scripts: Mapping[str, Script], scope: Scope = ROOT) -> Behaviour:
+    """Give ``node`` its condition scripts, run in ``scope`` (see the module docstring); return
+    the node."""
+    conditions = Conditions(node, scripts, scope)
     node.tick = conditions.tick  # type: ignore[method-assign]
     node.stop = conditions.stop  # type: ignore[method-assign]
     return node

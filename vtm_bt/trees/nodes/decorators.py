@@ -242,7 +242,8 @@ class Loop(BtTick, Decorator):
         elif self.items is None:
             items = split_queue(held) if isinstance(held, str) else held
             if not isinstance(items, list | tuple):
-                raise RuntimeError(f"{self.name}: port 'queue' reads {key}, which holds "
+                raise RuntimeError(f"{self.name}: port 'queue' reads "
+                                   f"{self.board.scope.key(key)}, which holds "
                                    f"{type(held).__name__}, not a deque, list, tuple or "
                                    "'a;b;c' text")
             self.items = deque(items)
@@ -267,3 +268,28 @@ class Loop(BtTick, Decorator):
         result = yield from tick_child(self.decorated)
         self.child_running = result == RUNNING
         return FAILURE if result == FAILURE else RUNNING
+
+
+class SubTree(BtTick, Decorator):
+    """BT.CPP ``SubTree`` (subtree_node.cpp): ticks the root of another BehaviorTree and returns
+    its outcome (SKIPPED included); halted, it halts it. The subtree's nodes read and write the
+    blackboard in a scope of their own (``ports.Scope``), which the loader made for this
+    instance; the SubTree's own condition scripts run in the scope of the tree that holds it.
+
+    Attributes:
+        tree_id: the ID of the BehaviorTree it runs.
+        ports: its port attributes as written (``{"target": "{goal}", "speed": "3"}``).
+        autoremap: BT.CPP's ``_autoremap``.
+        namespace: the py_trees namespace of the subtree's own entries.
+    """
+
+    def __init__(self, name: str, child: Behaviour, tree_id: str, ports: dict[str, str],
+                 autoremap: bool, namespace: str) -> None:
+        super().__init__(name, child)
+        self.tree_id = tree_id
+        self.ports = ports
+        self.autoremap = autoremap
+        self.namespace = namespace
+
+    def run(self) -> Generator[Behaviour, None, Outcome]:
+        return (yield from tick_child(self.decorated))

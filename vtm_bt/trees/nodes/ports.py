@@ -1,12 +1,21 @@
-"""Ports of the BT.CPP built-ins: BT.CPP's text conversions, blackboard names, and input ports.
+"""Ports of the BT.CPP built-ins: BT.CPP's text conversions, blackboard scopes, and input ports.
 
-**Blackboard names.** A BT.CPP blackboard name - a ``{key}`` in a port, a variable of a script,
-the ``output_key`` of SetBlackboard, the ``key`` of UnsetBlackboard - is the py_trees key
-``/name``: BT.CPP's one root blackboard is py_trees' root namespace, so ``{target}`` and the
-script variable ``target`` are both ``/target``, and ``@target`` (BT.CPP's explicit root
-blackboard) is ``/target`` too (vtm-bt inlines subtrees, so there is only the root). A name that
-is already absolute stays as it is: ``{/nav/steps}`` reads vtm-bt's own ``/nav/steps``; a script
-cannot name it (a script name cannot contain ``/``), a port can.
+**Blackboard names and scopes.** A BT.CPP blackboard name - a ``{key}`` in a port, a variable of
+a script, the ``output_key`` of SetBlackboard, the ``key`` of UnsetBlackboard - is looked up in
+the :class:`Scope` of the node, BT.CPP's blackboard of the (sub)tree the node is in, as BT.CPP's
+``Blackboard::getEntry`` does. The main tree's scope is py_trees' root namespace: ``{target}``
+and the script variable ``target`` are both ``/target``. Each ``<SubTree>`` instance has a scope
+of its own, a py_trees namespace (``/subtrees/MoveRobot``): a name is found there unless the
+SubTree remaps it (``target="{goal}"``: the parent's ``goal``; ``target="{=}"``: the parent's
+``target``), or ``_autoremap`` sends every name not starting with ``_`` to the parent. A SubTree
+port given a constant (``target="3"``) is an entry of the subtree's own scope. ``@target``
+(BT.CPP's root blackboard) is ``/target`` from any scope, and a name that is already absolute
+stays as it is: ``{/nav/steps}`` reads vtm-bt's own ``/nav/steps``, which, as every key the
+leaves use, is global. A script cannot name it (a script name cannot contain ``/``), a port can.
+
+The nodes see their scope through py_trees' own machinery: their blackboard client lives in
+the scope's namespace, and a name the scope sends elsewhere is registered with py_trees' key
+remapping (``register_key(name, remap_to=...)``), so py_trees' blackboard views show it.
 
 **An entry exists** when it holds a value (``py_trees.blackboard.Blackboard.storage``); a key that
 clients registered but nobody wrote does not.
@@ -14,7 +23,8 @@ clients registered but nobody wrote does not.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import Any, Generic, Protocol, TypeVar, get_args, get_origin
 
 import py_trees
@@ -31,17 +41,63 @@ BOOL_WORDS = {"1": True, "true": True, "True": True, "TRUE": True,
               "0": False, "false": False, "False": False, "FALSE": False}
 
 
-def board_key(name: str) -> str:
-    """The py_trees key of a BT.CPP blackboard name: ``x`` and ``@x`` -> ``/x``; ``/a/b`` stays."""
-    name = name.removeprefix("@")
-    return name if name.startswith("/") else f"/{name}"
+SUBTREES = "/subtrees"
+"""The py_trees namespace under which each SubTree instance's scope has its own."""
+
+
+@dataclass(frozen=True)
+class Scope:
+    """The blackboard of one (sub)tree: BT.CPP's ``Blackboard`` of a SubTree instance.
+
+    Attributes:
+        namespace: the py_trees namespace of the scope's own entries (``/`` for the main tree).
+        parent: the scope of the tree that holds the SubTree; None for the main tree.
+        remap: name in this scope -> name in the parent's (a SubTree's ``{key}`` ports).
+        constants: names that SubTree ports gave a constant (entries of this scope).
+        autoremap: BT.CPP's ``_autoremap``: every other name not starting with ``_`` is the
+            parent's.
+    """
+
+    namespace: str = "/"
+    parent: Scope | None = None
+    remap: Mapping[str, str] = field(default_factory=dict)
+    constants: frozenset[str] = frozenset()
+    autoremap: bool = False
+
+    def key(self, name: str) -> str:
+        """The py_trees key a BT.CPP name stands for in this scope (see the module docstring)."""
+        if name.startswith("@"):
+            return "/" + name[1:]
+        if name.startswith("/"):
+            return name
+        if self.parent is not None and name not in self.constants:
+            if name in self.remap:
+                return self.parent.key(self.remap[name])
+            if self.autoremap and not name.startswith("_"):
+                return self.parent.key(name)
+        return f"{self.namespace.rstrip('/')}/{name}"
+
+    def client(self, node: py_trees.behaviour.Behaviour, name: str | None = None
+               ) -> py_trees.blackboard.Client:
+        """A blackboard client of ``node`` (so that the runner releases it) in this scope's
+        namespace."""
+        return node.attach_blackboard_client(name, namespace=self.namespace)
+
+    def register(self, client: py_trees.blackboard.Client, name: str, access: Access) -> None:
+        """Register a BT.CPP name on a client of this scope, remapped where the scope says."""
+        if not client.is_registered(name, access):
+            client.register_key(name, access, remap_to=self.key(name))
+
+
+ROOT = Scope()
+"""The main tree's scope."""
 
 
 def reference(value: Any, port: str) -> str | None:
-    """The key a ``{key}`` port value names (``{=}``: the port's own name), else None."""
+    """The name a ``{key}`` port value gives (``{=}``: the port's own name), else None."""
     if isinstance(value, str) and len(value) > 2 and value[0] == "{" and value[-1] == "}":
         inner = value[1:-1]
-        return board_key(port if inner == "=" else inner)
+        return port if inner == "=" else inner
     return None
 
 
@@ -64,17 +120,19 @@ def from_text(text: str, hint: Any) -> Any:
 
     Raises:
         params.TypeMismatch: the text does not convert.
+        params.OutOfRange: it converts, outside the hint's ``Annotated`` constraints.
     """
-    origin = get_origin(hint)
+    base = params.plain(hint)
+    origin = get_origin(base)
     try:
-        if hint is bool:
+        if base is bool:
             value: Any = BOOL_WORDS[text]
-        elif hint is int:
+        elif base is int:
             value = int(text)
-        elif hint is float:
+        elif base is float:
             value = float(text)
         elif origin is list:
-            (item,) = get_args(hint)
+            (item,) = get_args(base)
             value = [from_text(part, item) for part in split_queue(text)]
         else:
             value = text
@@ -89,27 +147,28 @@ def convert(value: Any, hint: Any) -> Any:
 
     Raises:
         params.TypeMismatch: it does not fit.
+        params.OutOfRange: it fits the type, not the hint's constraints.
     """
-    if isinstance(value, str) and hint is not str:
+    if isinstance(value, str) and params.plain(hint) is not str:
         return from_text(value, hint)
     return params.coerce(value, hint)
 
 
 class BlackboardVariables:
-    """A py_trees blackboard client seen as the scripts' ``Variables`` (see the module docstring).
+    """A py_trees blackboard client seen as the scripts' ``Variables``: BT.CPP names, looked up
+    in the client's scope (see the module docstring).
 
-    Keys are registered on the client (write access) the first time they are used, so py_trees'
+    Names are registered on the client (write access) the first time they are used, so py_trees'
     introspection and the runner's clean-up see them.
     """
 
-    def __init__(self, client: py_trees.blackboard.Client) -> None:
+    def __init__(self, client: py_trees.blackboard.Client, scope: Scope = ROOT) -> None:
         self.client = client
+        self.scope = scope
 
     def _key(self, name: str) -> str:
-        key = board_key(name)
-        if not self.client.is_registered(key, Access.WRITE):
-            self.client.register_key(key, Access.WRITE)
-        return key
+        self.scope.register(self.client, name, Access.WRITE)
+        return name
 
     def get(self, name: str) -> Any:
         """The entry's value; KeyError when it holds none."""
@@ -146,12 +205,12 @@ class Port(Generic[T]):
         name: the port's name, for messages.
         hint: the type its values have.
         constant: the value, when the port is not a ``{key}``.
-        key: the py_trees key of a ``{key}`` port.
-        check: what a value must also satisfy, as (predicate, words), or None.
+        key: the blackboard name of a ``{key}`` port, looked up in the node's scope.
+        check: what a value must also satisfy, or None.
     """
 
     def __init__(self, name: str, hint: Any, constant: T | None = None, key: str | None = None,
-                 check: tuple[Callable[[Any], bool], str] | None = None) -> None:
+                 check: params.Check | None = None) -> None:
         self.name = name
         self.hint = hint
         self.constant = constant
@@ -176,18 +235,19 @@ class Port(Generic[T]):
         if self.key is None:
             return self.constant  # type: ignore[return-value]
         board = node.board
+        where = board.scope.key(self.key)
         if not board.contains(self.key):
             if default is not _NONE:
                 return default
-            raise RuntimeError(f"{board.client.name}: port '{self.name}' reads {self.key}, "
+            raise RuntimeError(f"{board.client.name}: port '{self.name}' reads {where}, "
                                "which holds no value")
         held = board.get(self.key)
         try:
             value = convert(held, self.hint)
         except params.TypeMismatch as error:
             raise RuntimeError(f"{board.client.name}: port '{self.name}' needs {error}, "
-                               f"{self.key} holds {held!r}") from error
-        if self.check is not None and not self.check[0](value):
-            raise RuntimeError(f"{board.client.name}: port '{self.name}' needs {self.check[1]}, "
-                               f"{self.key} holds {held!r}")
+                               f"{where} holds {held!r}") from error
+        if self.check is not None and not self.check.test(value):
+            raise RuntimeError(f"{board.client.name}: port '{self.name}' needs "
+                               f"{self.check.words}, {where} holds {held!r}")
         return value
