@@ -13,6 +13,7 @@ from vtm_bt.vision.features import (
     available_backends,
     backend_from_config,
     make_backend,
+    parse_backend,
 )
 from vtm_bt.world.synthetic_views import poster, random_quad, view
 
@@ -109,3 +110,16 @@ def test_surf_when_available_gives_64_floats():
 def test_backend_names():
     assert BACKENDS == ("sift", "orb", "kaze", "surf")
     assert {"sift", "orb", "kaze"} <= set(available_backends())
+
+
+@pytest.mark.parametrize(("spec", "words"), [
+    ("orb:nfeatures=-1", "nfeatures must be non-negative"),
+    ("orb:nfeatures=abc", "nfeatures must be an integer, got 'abc'"),
+    ("orb:scaleFactor=1.0", "scaleFactor must be greater than 1"),
+    ("orb:scaleFactor=nan", "scaleFactor must be a finite number"),
+    ("sift:nfeatures=1.5", "nfeatures must be an integer"),
+    ("kaze:upright=2", "upright must be true or false"),
+])
+def test_bad_feature_parameters_are_one_clear_error(spec: str, words: str) -> None:
+    with pytest.raises(VtmError, match=words):
+        parse_backend(spec)

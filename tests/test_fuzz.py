@@ -129,6 +129,56 @@ def test_a_zip_of_many_members_or_a_huge_header_fails_cleanly(tmp_path) -> None:
     _expect_clean(huge)
 
 
+# --- tree files ------------------------------------------------------------------------------
+
+TREE_FILES = sorted((ROOT / "trees").glob("*.yaml")) + sorted(
+    (ROOT / "tests" / "data" / "trees").glob("*.xml"))
+TOKENS = st.sampled_from(["", "-1", "0", "nan", ".inf", "1e308", "abc", "{/x}", "[]", "{}",
+                          "*a", "&a", "!!python/object:os.system", "\x00", "<", '"', "\n  - "])
+
+
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_fuzzed_tree_files_load_or_fail_cleanly(tmp_path_factory, data) -> None:
+    """A shipped YAML tree or a test XML tree with random spans of its text replaced."""
+    from vtm_bt.embodiment.profiles import REGISTRIES
+    from vtm_bt.trees.loader import load_tree
+
+    source = data.draw(st.sampled_from(TREE_FILES))
+    text = source.read_text()
+    for _ in range(data.draw(st.integers(1, 3))):
+        start = data.draw(st.integers(0, len(text) - 1))
+        end = min(len(text), start + data.draw(st.integers(0, 12)))
+        text = text[:start] + data.draw(TOKENS) + text[end:]
+    path = tmp_path_factory.mktemp("tree") / source.name
+    path.write_text(text)
+    started = time.monotonic()
+    try:
+        load_tree(path, REGISTRIES)
+    except InputError as error:
+        assert str(error).startswith(str(path)) and "\n" not in str(error), str(error)
+    assert time.monotonic() - started < 5.0
+
+
+@pytest.mark.parametrize("suffix", [".xml", ".yaml"])
+def test_trees_nested_thousands_deep_fail_cleanly(tmp_path, suffix: str) -> None:
+    from vtm_bt.embodiment.profiles import REGISTRIES
+    from vtm_bt.trees.loader import load_tree
+
+    depth = 3000
+    path = tmp_path / f"deep{suffix}"
+    if suffix == ".xml":
+        path.write_text('<root BTCPP_format="4" embodiment="nao"><BehaviorTree ID="M">'
+                        + "<Inverter>" * depth + "<AlwaysSuccess/>" + "</Inverter>" * depth
+                        + "</BehaviorTree></root>")
+    else:
+        path.write_text("embodiment: nao\nroot: " + "{inverter: {child: " * depth
+                        + "{AtTarget: {}}" + "}}" * depth + "\n")
+    with pytest.raises(InputError, match="nested less deeply"):
+        load_tree(path, REGISTRIES)
+
+
 # --- every command-line option ---------------------------------------------------------------
 
 BAD_VALUES = ("-1", "0", "nan", "inf", "-inf", "1e999", "abc", "", "1,2", "99999999999999999999")

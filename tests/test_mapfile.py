@@ -52,8 +52,8 @@ def make_map(models: int = 4, keypoints: int = 30, width: int = 128, dtype: type
                              is_target=j == locations - 1, detections=dets,
                              view=math.radians(160 - 90 * j), views=views))
     return TaughtMap(world=world, path="kitchen", embodiment="nao",
-                     features=FeatureConfig("sift", {"nfeatures": 500, "ratio": 0.75,
-                                                     "upright": False, "index": "kdtree"}),
+                     features=FeatureConfig("kaze", {"nOctaves": 3, "threshold": 0.002,
+                                                     "upright": False, "scale": 0.5}),
                      models=tuple(bank), locations=tuple(locs), min_matches=7)
 
 
@@ -112,8 +112,8 @@ def test_summary() -> None:
     s = map_summary(make_map())
     # Location j stores the models m in 0..3 with (m + j) % 3 != 0: 2, 3 and 3 detections.
     assert s == {"world": "worlds/lounge.yaml", "path": "kitchen", "embodiment": "nao",
-                 "features": {"name": "sift", "params": {"nfeatures": 500, "ratio": 0.75,
-                                                         "upright": False, "index": "kdtree"}},
+                 "features": {"name": "kaze", "params": {"nOctaves": 3, "threshold": 0.002,
+                                                         "upright": False, "scale": 0.5}},
                  "min_matches": 7, "models": 4, "keypoints": 30 + 32 + 33, "locations": 3,
                  "views": 9, "targets": 1,
                  "detections_per_location": {"min": 2, "mean": pytest.approx(8 / 3), "max": 3}}
@@ -362,3 +362,11 @@ def test_a_crafted_header_with_nan_or_empty_images_is_refused(saved: Path) -> No
 
     rewrite(saved, empty_image)
     expect_error(saved, ":models[0].image_size:", "at least 1 px")
+
+
+def test_a_header_whose_features_no_backend_accepts_is_refused(saved: Path) -> None:
+    def bad_nfeatures(header):
+        header["features"]["params"]["upright"] = 3
+
+    rewrite(saved, bad_nfeatures)
+    expect_error(saved, ":features:", "feature parameters a backend accepts")

@@ -43,10 +43,11 @@ from typing import Any
 
 import numpy as np
 
-from vtm_bt.errors import InputError
+from vtm_bt.errors import InputError, VtmError
 from vtm_bt.geometry import Pose
 from vtm_bt.mapping.model import Location, TaughtMap
 from vtm_bt.vision.detection import Detection
+from vtm_bt.vision.features import make_backend
 from vtm_bt.vision.model import FeatureConfig, ObjectModel, ViewFeatures
 
 MAP_FORMAT = "vtm-bt-map"
@@ -451,13 +452,18 @@ def load_map(path: str | Path) -> TaughtMap:
         if not isinstance(value, bool | int | float | str):
             raise h.fail(f"features.params.{key}", f"a number, string or boolean, "
                                                    f"found {value!r:.60}")
+    name = h.get(features, "name", "a string", "features")
+    try:
+        make_backend(name, **params)
+    except VtmError as error:  # a backend vtm-bt (or this OpenCV) could not build
+        raise h.fail("features", f"feature parameters a backend accepts ({error})") from None
     entries = h.items(header, "models")
     _check_arrays(source, arrays, len(entries))
     models = _models_in(h, entries, arrays)
     return TaughtMap(
         world=h.get(header, "world", "a string"), path=h.get(header, "path", "a string"),
         embodiment=h.get(header, "embodiment", "a string"),
-        features=FeatureConfig(h.get(features, "name", "a string", "features"), dict(params)),
+        features=FeatureConfig(name, dict(params)),
         models=models, locations=_locations_in(h, header, len(models), arrays),
         min_matches=h.get(header, "min_matches", "an integer"))
 

@@ -115,8 +115,12 @@ def load_tree(path: str | Path, registries: Mapping[str, Registry],
             subtree cycle, ... naming the file, the line and what was expected.
     """
     path = Path(path)
-    spec = _read(path, path, tree_id)
-    return _build(spec, registries, embodiment, path.parent, (path.resolve(),), path)
+    try:
+        spec = _read(path, path, tree_id)
+        return _build(spec, registries, embodiment, path.parent, (path.resolve(),), path)
+    except RecursionError:  # a few thousand levels of nesting: no tree is that deep
+        raise InputError(path, None, "a tree nested less deeply (nodes inside each other, "
+                                     "hundreds of levels deep)") from None
 
 
 def read_embodiment(path: str | Path) -> str | None:

@@ -13,6 +13,7 @@ Keypoints are (x, y) with the origin at the top-left corner, x right, y down.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from typing import Any, ClassVar
@@ -45,13 +46,20 @@ class FeatureBackend(ABC):
             valid = ", ".join(sorted([*self.defaults, "scale"]))
             raise VtmError(f"feature backend {self.name!r} takes no parameter "
                            f"{', '.join(unknown)}; expected some of: {valid}")
+        for key, value in params.items():
+            _check_param(self.name, key, value, self.defaults.get(key, 1.0))
         merged: dict[str, Param] = {**self.defaults, "scale": 1.0, **params}
         self.scale = float(merged["scale"])
         if not 0.0 < self.scale <= 4.0:
             raise VtmError(f"feature backend {self.name!r}: scale must be in (0, 4], "
                            f"got {self.scale}")
         self.config = FeatureConfig(self.name, merged)
-        self._extractor = self._create({k: v for k, v in merged.items() if k != "scale"})
+        try:
+            self._extractor = self._create({k: v for k, v in merged.items() if k != "scale"})
+        except cv2.error as error:  # OpenCV's own range checks, e.g. ORB's scaleFactor > 1
+            lines = (error.err or str(error)).strip().splitlines()
+            reason = lines[0].lstrip("> ").removesuffix(", where")
+            raise VtmError(f"feature backend {self.name!r}: {reason}") from None
 
     @abstractmethod
     def _create(self, params: dict[str, Param]) -> Any:
@@ -95,6 +103,25 @@ class FeatureBackend(ABC):
             points = (points + 0.5) / self.scale - 0.5
         responses = np.array([kp.response for kp in keypoints], np.float32)
         return points, descriptors.astype(dtype, copy=False), responses
+
+
+def _check_param(backend: str, key: str, value: Param, default: Param) -> None:
+    """A parameter must be of its default's kind (an integer where the default is one, a
+    finite number where it is a float, true/false where it is a flag).
+
+    Raises:
+        VtmError: naming the backend, the parameter and what was expected.
+    """
+    if isinstance(default, bool):
+        ok, kind = isinstance(value, bool), "true or false"
+    elif isinstance(default, int):
+        ok, kind = isinstance(value, int) and not isinstance(value, bool), "an integer"
+    else:
+        ok = isinstance(value, int | float) and not isinstance(value, bool) \
+            and math.isfinite(value)
+        kind = "a finite number"
+    if not ok:
+        raise VtmError(f"feature backend {backend!r}: {key} must be {kind}, got {value!r}")
 
 
 class SiftBackend(FeatureBackend):
