@@ -31,8 +31,8 @@ def test_step_break_continue_view_quit(harness, small_map, tmp_path) -> None:
     assert re.search(r"AtTarget \[[x✕]\]", first) and re.search(r"Explore \[-\]", first)
     # b Detect, c: ticks until Detect ran - in the tick LookAround succeeded (151 ticks of
     # head scan, see test_leaves.py)
-    assert "breakpoints: [('Detect', None)]" in text
-    assert "break: Navigate/Visual step/Detect is RUNNING" in text
+    assert "breakpoints: Navigate/Visual step/Detect (#8)\n" in text
+    assert "break: Navigate/Visual step/Detect (#8) is RUNNING" in text
     assert h.status("Navigate/Visual step/Detect").value == "INVALID"  # quit stopped the tree
     assert h.session.tree.count == 151
     # v FILE: the current camera view is saved
@@ -56,7 +56,7 @@ def test_break_on_status_and_bad_commands(harness, small_map) -> None:
     assert "0 nodes named 'Detekt'" in text
     assert "unknown status 'DONE'" in text
     # The first breakpoint to hit: LookAround ended SUCCESS (the root never failed before).
-    assert "break: Navigate/Visual step/LookAround is SUCCESS" in text
+    assert "break: Navigate/Visual step/LookAround (#7) is SUCCESS" in text
     assert h.session.tree.count == 151
     # End of input without q: the robot is stopped too, and the session closed.
     assert h.driver.calls[-1] == "stop" and h.session.closed

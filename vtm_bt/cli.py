@@ -1,7 +1,8 @@
 """The ``vtm-bt`` command line (docs/cli.md).
 
 Exit codes: 0 success (for ``run``: the target was reached), 1 a run that did not reach the
-target, 2 bad input (one line on stderr naming the file, the place and what was expected).
+target, 2 bad input (one line on stderr naming the file, the place and what was expected;
+``tree check``: one such line per error of the tree).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
 from vtm_bt.images import write_image
 from vtm_bt.jobs import lookup, positive_float, positive_int, run_tree, seed_argument, teach_map
-from vtm_bt.outputs import OutputError, check_output
+from vtm_bt.outputs import OutputError, check_output, write_or_keep, write_text_or_keep
 from vtm_bt.protocols.pioneer_models import DEFAULT_MODEL, MODELS
 
 
@@ -124,7 +125,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                           start=parse_pose(args.start, "--start") if args.start else None,
                           seed=args.seed, max_steps=args.max_steps, max_time=args.max_time,
                           report_file=args.report,
-                          plot_file=args.plot, trace_file=args.trace, display=args.display)
+                          plot_file=args.plot, trace_file=args.trace, display=args.display,
+                          tree_id=args.tree_id, tick_while_running=args.tick_while_running)
     except OutputError as error:  # the run is done: its result line first, then the error
         print(result_line(error.result), flush=True)
         raise
@@ -182,7 +184,86 @@ def cmd_debug(args: argparse.Namespace) -> int:
     from vtm_bt.debugger import Debugger
 
     return Debugger.from_files(args.tree, args.world, args.map, embodiment_name=args.embodiment,
-                               seed=args.seed).repl(sys.stdin, sys.stdout)
+                               tree_id=args.tree_id, seed=args.seed).repl(sys.stdin, sys.stdout)
+
+
+# -- tree -------------------------------------------------------------------------------------
+
+SHOW_SUFFIXES = (".txt", ".dot", ".svg", ".png")
+EXPORT_SUFFIXES = (".xml", ".yaml", ".yml")
+
+
+def _suffix(output: str, suffixes: tuple[str, ...]) -> str:
+    """The output's suffix, checked against those the verb writes."""
+    suffix = Path(output).suffix.lower()
+    if suffix not in suffixes:
+        raise InputError(output, None, f"a {', '.join(suffixes)} file for -o")
+    check_output(output, "-o")
+    return suffix
+
+
+def cmd_tree_check(args: argparse.Namespace) -> int:
+    from vtm_bt.embodiment.profiles import REGISTRIES
+    from vtm_bt.trees.check import check_tree
+
+    errors, nodes = check_tree(args.tree, REGISTRIES, args.embodiment, args.tree_id)
+    for error in errors:
+        print(error, file=sys.stderr)
+    if errors:
+        return 2
+    print(f"ok: {nodes} node{'' if nodes == 1 else 's'}")
+    return 0
+
+
+def cmd_tree_show(args: argparse.Namespace) -> int:
+    import shutil
+
+    import py_trees
+
+    from vtm_bt.embodiment.profiles import REGISTRIES
+    from vtm_bt.trees.loader import load_tree
+
+    suffix = _suffix(args.output, SHOW_SUFFIXES)
+    root = load_tree(args.tree, REGISTRIES, args.embodiment, tree_id=args.tree_id).root
+    if suffix == ".txt":
+        write_text_or_keep(args.output, py_trees.display.unicode_tree(root))
+    elif suffix == ".dot":
+        write_text_or_keep(args.output, py_trees.display.dot_tree(root).to_string())
+    elif shutil.which("dot") is None:
+        raise InputError(args.output, None, f"Graphviz's 'dot' program to draw {suffix} "
+                         "(install Graphviz, e.g. 'apt install graphviz'; .dot and .txt need "
+                         "nothing)")
+    else:
+        write_or_keep(args.output, lambda target: py_trees.display.dot_tree(root).write(
+            target, format=suffix[1:]))
+    print(f"{args.tree}: drawn to {args.output}")
+    return 0
+
+
+def cmd_tree_nodes(args: argparse.Namespace) -> int:
+    from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
+    from vtm_bt.trees.palette import PLUGIN_TAGS, palette_xml
+    from vtm_bt.trees.registry import Leaves
+
+    lookup(embodiment, args.embodiment, "--embodiment")
+    _suffix(args.output, (".xml",))
+    leaves = Leaves(REGISTRIES, args.embodiment)
+    write_text_or_keep(args.output, palette_xml(leaves))
+    print(f"palette of the {args.embodiment}'s {len(leaves.known())} leaves and "
+          f"{len(PLUGIN_TAGS)} Nav2 control nodes written to {args.output}")
+    return 0
+
+
+def cmd_tree_export(args: argparse.Namespace) -> int:
+    from vtm_bt.embodiment.profiles import REGISTRIES
+    from vtm_bt.trees.export import export_tree
+
+    suffix = _suffix(args.output, EXPORT_SUFFIXES)
+    text = export_tree(args.tree, REGISTRIES, args.embodiment, args.tree_id,
+                       xml=suffix == ".xml", out_dir=Path(args.output).parent)
+    write_text_or_keep(args.output, text)
+    print(f"{args.tree} exported to {args.output}")
+    return 0
 
 
 # -- demo -------------------------------------------------------------------------------------
@@ -212,6 +293,12 @@ WORLD_HELP = "a world file, or a shipped world's name: " + ", ".join(shipped.nam
 TREE_HELP = "a tree file (.yaml or BehaviorTree.CPP .xml), or a shipped tree's name: " + \
     ", ".join(shipped.names("trees"))
 EMBODIMENT_HELP = "nao or pioneer: binds the tree's leaves and picks the robot"
+
+
+def _tree_id_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--tree-id", metavar="ID",
+                        help="the BehaviorTree of an XML file to use (default: its "
+                             "main_tree_to_execute, or its only tree)")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -264,6 +351,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--camera", action="append", metavar="SOURCE",
                    help="a Pioneer camera as an OpenCV capture source (device index, file or "
                         "URL); once per camera, left first")
+    r.add_argument("--tick-while-running", action="store_true",
+                   help="also end the run when the root is not RUNNING after a tick (SUCCESS, "
+                        "FAILURE or SKIPPED), as BehaviorTree.CPP's tickWhileRunning (default: "
+                        "tick until arrival or a budget)")
+    _tree_id_argument(r)
     r.set_defaults(func=cmd_run)
 
     sv = sub.add_parser("serve", help="serve the simulator as a robot (NAOqi or ARCOS)")
@@ -288,7 +380,32 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
     d.add_argument("--seed", type=seed_argument, default=0,
                    help="seeds the simulator (default 0)")
+    _tree_id_argument(d)
     d.set_defaults(func=cmd_debug)
+
+    tr = sub.add_parser("tree", help="tree files: check, draw, export; the leaves' palette "
+                        "(no map, no world)").add_subparsers(dest="tree_verb", required=True)
+    tc = tr.add_parser("check", help="check a tree file: every error, in file order")
+    ts = tr.add_parser("show", help="draw a tree")
+    tx = tr.add_parser("export", help="write a tree in the other dialect (YAML <-> XML)")
+    for verb in (tc, ts, tx):
+        verb.add_argument("tree", help=TREE_HELP)
+        verb.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
+        _tree_id_argument(verb)
+    tc.set_defaults(func=cmd_tree_check)
+    ts.add_argument("-o", "--output", required=True,
+                    help="the drawing: .txt (text), .dot (Graphviz source), .svg or .png "
+                         "(these two need Graphviz's dot)")
+    ts.set_defaults(func=cmd_tree_show)
+    tx.add_argument("-o", "--output", required=True,
+                    help="the tree file to write: .xml (BehaviorTree.CPP 4, with the palette "
+                         "of its leaves) or .yaml/.yml")
+    tx.set_defaults(func=cmd_tree_export)
+    tn = tr.add_parser("nodes", help="a Groot2 palette (TreeNodesModel) of an embodiment's "
+                       "leaves")
+    tn.add_argument("--embodiment", required=True, help=EMBODIMENT_HELP)
+    tn.add_argument("-o", "--output", required=True, help="the palette to write (.xml)")
+    tn.set_defaults(func=cmd_tree_nodes)
 
     m = sub.add_parser("map", help="map files").add_subparsers(dest="map_verb", required=True)
     mi = m.add_parser("info", help="what a map holds")

@@ -2,11 +2,13 @@
 
 After every tick it prints the tree with statuses and the blackboard keys that changed.
 Commands (one per line): ``s``/``step`` (or an empty line) ticks once; ``c [N]``/``continue [N]``
-ticks N times (default: until a breakpoint or arrival); ``b NAME`` breaks after a tick in which
-the node NAME (name or path) ran, ``b NAME:STATUS`` when it ended in STATUS, ``b STATUS`` when
-the root ended in STATUS; ``d`` deletes breakpoints; ``v FILE`` saves the current camera
-view(s); ``bb`` prints the blackboard; ``t`` prints the tree; ``q``/``quit`` stops the robot and
-leaves.
+ticks N times (default: until a breakpoint or arrival); ``b NODE`` breaks after a tick in which
+the node NODE ran, ``b NODE:STATUS`` when it ended in STATUS, ``b STATUS`` when the root ended
+in STATUS; ``d`` deletes breakpoints; ``show [NODE]`` lists every node with its id, path and
+status, or shows one; ``v FILE`` saves the current camera view(s); ``bb`` prints the
+blackboard; ``t`` prints the tree; ``q``/``quit`` stops the robot and leaves. NODE is a path
+(``Navigate/Visual step/Detect``; a repeated sibling name ``Walk/StepForward#2``), an id (the
+depth-first number from 1 at the root, ``9`` or ``#9``) or a name no other node has.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from vtm_bt.images import write_image
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.runner import Session
-from vtm_bt.trace import find_node
+from vtm_bt.trace import NodeInfo
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.world.loader import load_world
 
@@ -36,15 +38,17 @@ class Debugger:
 
     def __init__(self, session: Session) -> None:
         self.session = session
-        self.breaks: list[tuple[str | None, Status | None]] = []
+        self.breaks: list[tuple[NodeInfo | None, Status | None]] = []
 
     @classmethod
     def from_files(cls, tree: str | Path, world: str | Path, map_file: str | Path, *,
-                   embodiment_name: str | None = None, seed: int = 0) -> Debugger:
-        """A session of ``tree`` against the simulated ``world`` with the map ``map_file``."""
+                   embodiment_name: str | None = None, tree_id: str | None = None,
+                   seed: int = 0) -> Debugger:
+        """A session of ``tree`` (its BehaviorTree ``tree_id``, default the main one) against
+        the simulated ``world`` with the map ``map_file``."""
         spec = load_world(world)
         indexed = IndexedMap.from_map(load_map(map_file))
-        loaded = load_tree(tree, REGISTRIES, embodiment_name)
+        loaded = load_tree(tree, REGISTRIES, embodiment_name, tree_id=tree_id)
         driver = SimDriver(spec, embodiment(loaded.embodiment).robot, seed=seed)
         return cls(Session(loaded, driver, indexed))
 
@@ -54,15 +58,14 @@ class Debugger:
 
     def _hit(self) -> str | None:
         visited = self.session.recorder.last.get("statuses", {})
-        for name, status in self.breaks:
-            if name is None:
+        for node, status in self.breaks:
+            if node is None:
                 if self.root.status == status:
                     return f"root is {status.value}"
                 continue
-            ran = {p: s for p, s in visited.items() if p == name or p.split("/")[-1] == name}
-            for path, value in ran.items():
-                if status is None or STATUSES[value] == status:
-                    return f"{path} is {value}"
+            value = visited.get(node.path)
+            if value is not None and status in (None, STATUSES[value]):
+                return f"{node.label} is {value}"
         return None
 
     def _tick(self, out: IO[str], quiet: bool = False) -> None:
@@ -94,9 +97,11 @@ class Debugger:
             else:
                 self._continue(int(rest[0]) if rest else None, out)
         elif verb in ("b", "break") and rest:
-            self._break(rest[0], out)
+            self._break(" ".join(rest), out)
         elif verb == "d":
             self.breaks.clear()
+        elif verb == "show":
+            self._show_nodes(" ".join(rest), out)
         elif verb in ("v", "view") and rest:
             self._save_view(Path(rest[0]), out)
         elif verb == "bb":
@@ -119,15 +124,31 @@ class Debugger:
         self._show(out)
 
     def _break(self, spec: str, out: IO[str]) -> None:
-        name, _, status = spec.partition(":")
+        name, colon, status = spec.rpartition(":")
+        if not colon:
+            name, status = spec, ""
         if name.upper() in STATUSES and not status:
             self.breaks.append((None, STATUSES[name.upper()]))
         elif status and status.upper() not in STATUSES:
             out.write(f"unknown status {status!r}; expected one of {sorted(STATUSES)}\n")
-        else:
-            find_node(self.root, name)  # KeyError (reported by repl) for an unknown node
-            self.breaks.append((name, STATUSES[status.upper()] if status else None))
-        out.write(f"breakpoints: {self.breaks}\n")
+        else:  # KeyError (reported by repl) for an unknown node
+            self.breaks.append((self.session.nodes.find(name),
+                                STATUSES[status.upper()] if status else None))
+        shown = [f"{node.label if node else 'root'}{':' + when.value if when else ''}"
+                 for node, when in self.breaks]
+        out.write(f"breakpoints: {', '.join(shown) or 'none'}\n")
+
+    def _show_nodes(self, spec: str, out: IO[str]) -> None:
+        """Every node (id, path, status), or one node in detail."""
+        if not spec:
+            for node in self.session.nodes:
+                out.write(f"  #{node.uid:<3} {node.path} [{node.behaviour.status.value}]\n")
+            return
+        node = self.session.nodes.find(spec)
+        behaviour = node.behaviour
+        out.write(f"{node.label}: {type(behaviour).__name__} {behaviour.status.value}"
+                  + (f" -- {behaviour.feedback_message}" if behaviour.feedback_message else "")
+                  + "\n")
 
     def _save_view(self, target: Path, out: IO[str]) -> None:
         driver = self.session.driver
@@ -141,8 +162,8 @@ class Debugger:
     def repl(self, stdin: IO[str], out: IO[str]) -> int:
         """Read commands until quit or end of input; the robot is stopped and the session
         closed on leaving."""
-        out.write("vtm-bt debug: s=step, c [N]=continue, b NAME[:STATUS]|STATUS=break, "
-                  "v FILE=save view, bb=blackboard, q=quit\n")
+        out.write("vtm-bt debug: s=step, c [N]=continue, b NODE[:STATUS]|STATUS=break, "
+                  "show [NODE], v FILE=save view, bb=blackboard, q=quit\n")
         try:
             while True:
                 out.write("(vtm-bt) ")

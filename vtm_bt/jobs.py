@@ -121,7 +121,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              trace_file: str | Path | None = None, display: bool = False,
              driver_options: dict[str, Any] | None = None,
              on_tick: Callable[[Session], None] | None = None,
-             leaf_options: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
+             leaf_options: Mapping[str, Mapping[str, Any]] | None = None,
+             tree_id: str | None = None, tick_while_running: bool = False) -> dict[str, Any]:
     """Run a tree file against a simulated world with a taught map; returns the report.
 
     Args:
@@ -137,6 +138,9 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
             robot or change the world mid-run).
         leaf_options: leaf name -> changed defaults (``with_leaf_options``), e.g. a baseline's
             estimator.
+        tree_id: the BehaviorTree of an XML file to run (default: its main tree).
+        tick_while_running: also end the run when the root returns SUCCESS or FAILURE
+            (``Session.run``).
     """
     if world_file is None or isinstance(world_file, WorldSpec):
         world = world_file
@@ -147,7 +151,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     else:
         taught = map_file if isinstance(map_file, TaughtMap) else load_map(map_file)
     registries = lookup(with_leaf_options, leaf_options, "leaf options")
-    loaded = load_tree(tree_file, registries, embodiment_name)
+    loaded = load_tree(tree_file, registries, embodiment_name, tree_id=tree_id)
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
     _check_map_fits(taught, map_file, world, emb.name)
     path = lookup(world.path, taught.path, "map path") if world is not None else None
@@ -177,7 +181,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         if on_tick:
             session.tree.add_post_tick_handler(lambda _tree: on_tick(session))
         outcome = session.run(max_steps=max_steps or step_budget(path, emb.step),
-                              max_time=max_time)
+                              max_time=max_time, tick_while_running=tick_while_running)
         report = build_report(outcome, driver, path, taught, start, embodiment=emb.name,
                               tree=tree_file,
                               world=(world.source or world.name) if world else "-",

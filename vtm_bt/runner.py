@@ -5,8 +5,10 @@ A ``Session`` owns one py_trees BehaviourTree, its initial blackboard, the robot
 once and then lets time pass: a Clocked driver (the simulator) is advanced by ``tick_period``
 simulated seconds, a real robot is given the rest of the period in wall time. ``run()`` ticks
 until the tree believes it arrived (Stop wrote /nav/arrived), the step, tick or time budget is
-spent, or something fails; the robot is stopped in every case and the session closed
-(``BehaviourTree.shutdown()``, every blackboard client of the tree released).
+spent, or something fails - and, with ``tick_while_running`` (BehaviorTree.CPP's
+``tickWhileRunning``), also once the root returns anything but RUNNING; the robot is stopped in
+every case and the session closed (``BehaviourTree.shutdown()``, every blackboard client of the
+tree released).
 """
 
 from __future__ import annotations
@@ -17,14 +19,15 @@ from typing import IO, Any
 
 import py_trees
 from py_trees.blackboard import Blackboard
-from py_trees.common import Access
+from py_trees.common import Access, Status
 
 from vtm_bt import keys
 from vtm_bt.drivers.base import Clocked, Driver
 from vtm_bt.drivers.ownership import Actuators
 from vtm_bt.localisation.indexed_map import IndexedMap
-from vtm_bt.trace import TraceRecorder
+from vtm_bt.trace import NodeIndex, TraceRecorder
 from vtm_bt.trees.loader import LoadedTree
+from vtm_bt.trees.nodes.base import outcome
 
 
 @dataclass
@@ -72,6 +75,11 @@ class Session:
     def root(self) -> py_trees.behaviour.Behaviour:
         return self.tree.root
 
+    @property
+    def nodes(self) -> NodeIndex:
+        """The tree's nodes with their unique ids and paths (those of the trace)."""
+        return self.recorder.nodes
+
     def tick(self) -> py_trees.common.Status:
         """Tick the tree once, then let one tick period pass."""
         started = time.monotonic()
@@ -98,12 +106,14 @@ class Session:
         return Blackboard.get(key) if Blackboard.exists(key) else default
 
     def run(self, max_steps: int = 200, max_ticks: int = 200_000,
-            max_time: float = 3600.0) -> Outcome:
+            max_time: float = 3600.0, tick_while_running: bool = False) -> Outcome:
         """Tick until arrival or a budget runs out; the robot is stopped whatever happens.
 
-        ``max_time`` is in the driver's seconds. KeyboardInterrupt stops the robot and ends the
-        run with failure "interrupted"; an exception in a leaf or the driver ends it with its
-        message as the failure.
+        ``max_time`` is in the driver's seconds. With ``tick_while_running`` the run also ends
+        when a tick leaves the root SUCCESS, FAILURE or SKIPPED without the tree having
+        arrived: failure "the tree returned FAILURE" (or SUCCESS, SKIPPED).
+        KeyboardInterrupt stops the robot and ends the run with failure "interrupted"; an
+        exception in a leaf or the driver ends it with its message as the failure.
         """
         failure: str | None = None
         start = self.driver.now()
@@ -118,17 +128,19 @@ class Session:
                 if self.driver.now() - start > max_time:
                     failure = f"time budget spent ({max_time:.0f} s)"
                     break
-                self.tick()
+                if self.tick() != Status.RUNNING and tick_while_running and not self.arrived:
+                    failure = f"the tree returned {outcome(self.root).value}"
+                    break
         except KeyboardInterrupt:
             failure = "interrupted"
         except Exception as exc:  # a leaf or the driver failed: end the run, robot stopped
             failure = f"{type(exc).__name__}: {exc}"
         finally:
             self.halt()
-        outcome = Outcome(stopped=self.arrived and failure is None, failure=failure,
-                          ticks=self.tree.count, steps=self.steps)
+        result = Outcome(stopped=self.arrived and failure is None, failure=failure,
+                         ticks=self.tree.count, steps=self.steps)
         self.close()
-        return outcome
+        return result
 
     def halt(self) -> None:
         """Interrupt the tree (running leaves stop their motion) and stop the robot."""

@@ -2,7 +2,8 @@
 in tests/conftest.py).
 
 It builds a tree from a file or a dict against a world (simulated), ticks it once or until a
-condition holds, and exposes node statuses by name or path, blackboard values and the true pose.
+condition holds, and exposes node statuses by path, id or unique name (``trace.NodeIndex``),
+blackboard values and the true pose.
 Tests can inject camera frames, range readings or driver faults through ``InjectingDriver``,
 in the spirit of BehaviorTree.CPP's substitution rules.
 """
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import py_trees
 from py_trees.common import Status
@@ -23,7 +24,7 @@ from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.runner import Session
-from vtm_bt.trace import find_node, node_paths
+from vtm_bt.trace import NodeIndex
 from vtm_bt.trees.loader import build_tree, load_tree
 from vtm_bt.vision.model import Frame
 from vtm_bt.world.loader import load_world
@@ -120,19 +121,20 @@ class TreeHarness:
         seed: seeds the simulator's noise.
         registries: leaf registries (default: the shipped embodiments').
         tick_period: simulated seconds per tick.
+        tree_id: the BehaviorTree of an XML file to build (default: its main tree).
     """
 
     def __init__(self, tree: str | Path | Mapping[str, Any], world: str | Path | WorldSpec, *,
                  taught: TaughtMap | str | Path | None = None, embodiment_name: str | None = None,
                  start: Pose | None = None, seed: int = 0,
                  registries: Mapping[str, Registry] | None = None,
-                 tick_period: float = 0.1) -> None:
+                 tick_period: float = 0.1, tree_id: str | None = None) -> None:
         self.world = world if isinstance(world, WorldSpec) else load_world(world)
         registries = registries or REGISTRIES
         if isinstance(tree, Mapping):
             self.loaded = build_tree(tree, registries, embodiment_name)
         else:
-            self.loaded = load_tree(tree, registries, embodiment_name)
+            self.loaded = load_tree(tree, registries, embodiment_name, tree_id=tree_id)
         robot = embodiment(self.loaded.embodiment).robot
         self.driver = InjectingDriver(SimDriver(self.world, robot, seed=seed,
                                                 start=start or self.world.start))
@@ -142,7 +144,6 @@ class TreeHarness:
         self.indexed_map = IndexedMap.from_map(taught) if taught is not None else None
         self.session = Session(self.loaded, self.driver, self.indexed_map,
                                tick_period=tick_period)
-        self._paths = node_paths(self.session.root)
 
     @property
     def root(self) -> py_trees.behaviour.Behaviour:
@@ -166,17 +167,27 @@ class TreeHarness:
                 return n
         raise AssertionError(f"condition not met in {max_ticks} ticks\n{self.draw()}")
 
-    def node(self, name_or_path: str) -> py_trees.behaviour.Behaviour:
-        """A node by its path ("Navigate/Visual step/Detect") or its unique name."""
-        return find_node(self.root, name_or_path)
+    @property
+    def nodes(self) -> NodeIndex:
+        """The tree's nodes with their ids and unique paths."""
+        return self.session.nodes
 
-    def status(self, name_or_path: str) -> Status:
-        return self.node(name_or_path).status
+    def node(self, spec: str | int) -> py_trees.behaviour.Behaviour:
+        """A node by its path ("Navigate/Visual step/Detect", "Walk/StepForward#2"), its id
+        (depth-first from 1 at the root) or its unique name.
 
-    def statuses(self) -> dict[str, Status]:
-        """Every node's status by path."""
-        nodes = {n.id: n for n in self.root.iterate()}
-        return {path: nodes[uid].status for uid, path in self._paths.items()}
+        Raises:
+            KeyError: no such node, or a name several nodes have.
+        """
+        return self.nodes.find(spec).behaviour
+
+    def status(self, spec: str | int) -> Status:
+        """A node's status, the node given as to :meth:`node`."""
+        return self.node(spec).status
+
+    def statuses(self, by: Literal["path", "uid"] = "path") -> dict[Any, Status]:
+        """Every node's status by its unique path (or by its id), in depth-first order."""
+        return {getattr(info, by): info.behaviour.status for info in self.nodes}
 
     def blackboard(self, key: str, default: Any = None) -> Any:
         return self.session.blackboard(key, default)

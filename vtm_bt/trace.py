@@ -1,8 +1,9 @@
 """Per-tick trace of a running tree: an observer, never inside a leaf.
 
 Each record holds the tick number, driver time, true and odometry poses, the status of every
-node that ran (by path, e.g. ``Navigate/Visual step/Detect``) and the blackboard keys written
-during the tick, with values summarised to JSON (frames and detections become counts and ids).
+node that ran (by its unique path, e.g. ``Navigate/Visual step/Detect``; see
+:class:`NodeIndex`) and the blackboard keys written during the tick, with values summarised to
+JSON (frames and detections become counts and ids).
 The recorder also keeps the true and odometry trajectories and every location estimate, for
 the run's plot.
 """
@@ -12,7 +13,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Iterator
+from dataclasses import dataclass
 from typing import IO, Any
+from uuid import UUID
 
 import numpy as np
 import py_trees
@@ -24,35 +28,81 @@ from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.vision.detection import Detection
 
 
-def node_paths(root: py_trees.behaviour.Behaviour) -> dict[Any, str]:
-    """behaviour id -> "Root/Child/Leaf" path of every node in the tree."""
-    paths: dict[Any, str] = {}
+@dataclass(frozen=True)
+class NodeInfo:
+    """One node of a tree, with its identity in traces, the harness and the debugger.
 
-    def walk(node: py_trees.behaviour.Behaviour, prefix: str) -> None:
-        path = f"{prefix}/{node.name}" if prefix else node.name
-        paths[node.id] = path
-        for child in node.children:
-            walk(child, path)
-
-    walk(root, "")
-    return paths
-
-
-def find_node(root: py_trees.behaviour.Behaviour, name_or_path: str
-              ) -> py_trees.behaviour.Behaviour:
-    """A node by its path ("Navigate/Visual step/Detect") or its unique name.
-
-    Raises:
-        KeyError: no node, or several, by that name (listing the paths).
+    Attributes:
+        uid: as BehaviorTree.CPP's UIDs: a depth-first counter from 1 at the root.
+        path: the names from the root joined by ``/`` ("Navigate/Visual step/Detect"); a
+            name repeated among siblings gets ``#2``, ``#3``... from its second occurrence
+            ("Walk/StepForward#2"), so that every path is unique.
+        behaviour: the py_trees node.
     """
-    paths = node_paths(root)
-    nodes = list(root.iterate())
-    by_path = [n for n in nodes if paths[n.id] == name_or_path]
-    named = by_path or [n for n in nodes if n.name == name_or_path]
-    if len(named) != 1:
-        raise KeyError(f"{len(named)} nodes named {name_or_path!r}; paths: "
-                       f"{sorted(paths.values())}")
-    return named[0]
+
+    uid: int
+    path: str
+    behaviour: py_trees.behaviour.Behaviour
+
+    @property
+    def label(self) -> str:
+        """The node as messages name it: ``Navigate/Visual step/Detect (#8)``."""
+        return f"{self.path} (#{self.uid})"
+
+
+class NodeIndex:
+    """Every node of a tree with a unique id and a unique path, in depth-first order.
+
+    The tree's shape is read once: the index stays right as long as no node is added or
+    removed (vtm-bt never changes a tree's shape while it runs).
+    """
+
+    def __init__(self, root: py_trees.behaviour.Behaviour) -> None:
+        self.nodes: list[NodeInfo] = []
+        self._walk(root, root.name)
+        self._by_id = {info.behaviour.id: info for info in self.nodes}
+
+    def _walk(self, node: py_trees.behaviour.Behaviour, path: str) -> None:
+        self.nodes.append(NodeInfo(len(self.nodes) + 1, path, node))
+        taken: set[str] = set()
+        for child in node.children:
+            name, count = child.name, 1
+            while name in taken:
+                count += 1
+                name = f"{child.name}#{count}"
+            taken.add(name)
+            self._walk(child, f"{path}/{name}")
+
+    def __iter__(self) -> Iterator[NodeInfo]:
+        return iter(self.nodes)
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    def of(self, behaviour_id: UUID) -> NodeInfo:
+        """The node of a py_trees behaviour id (``behaviour.id``)."""
+        return self._by_id[behaviour_id]
+
+    def find(self, spec: str | int) -> NodeInfo:
+        """A node by its path, its uid (an int, or text such as ``9`` or ``#9``), or its name
+        when no other node has that name - tried in that order.
+
+        Raises:
+            KeyError: no such node, or several of that name (the message lists the nodes).
+        """
+        text = str(spec)
+        by_path = [info for info in self.nodes if info.path == text]
+        if by_path:
+            return by_path[0]
+        digits = text.removeprefix("#")
+        if digits.isdigit() and 1 <= int(digits) <= len(self.nodes):
+            return self.nodes[int(digits) - 1]
+        named = [info for info in self.nodes if info.behaviour.name == text]
+        if len(named) == 1:
+            return named[0]
+        shown = named or self.nodes
+        raise KeyError(f"{len(named)} nodes named {text!r}; give a path or an id, one of: "
+                       + ", ".join(info.label for info in shown))
 
 
 def summarise(value: Any) -> Any:
@@ -96,13 +146,16 @@ class TraceRecorder:
         tree: the BehaviourTree to observe (adds a SnapshotVisitor to it).
         driver: for the clock and the poses.
         stream: a text file to write one JSON object per line to, or None.
+
+    Attributes:
+        nodes: the tree's nodes with their unique ids and paths (the records' keys).
     """
 
     def __init__(self, tree: py_trees.trees.BehaviourTree, driver: Driver,
                  stream: IO[str] | None = None) -> None:
         self.snapshot = py_trees.visitors.SnapshotVisitor()
         tree.add_visitor(self.snapshot)
-        self.paths = node_paths(tree.root)
+        self.nodes = NodeIndex(tree.root)
         self.driver = driver
         self.stream = stream
         self.write_error: OSError | None = None  # why writing the trace stopped, if it did
@@ -132,7 +185,7 @@ class TraceRecorder:
             "time": round(self.driver.now(), 3),
             "true_pose": pose_or_none(truth),
             "odometry": pose_or_none(odometry),
-            "statuses": {self.paths.get(uid, str(uid)): status.value
+            "statuses": {self.nodes.of(uid).path: status.value
                          for uid, status in self.snapshot.visited.items()},
             "changed": changed,
         }

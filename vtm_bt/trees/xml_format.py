@@ -76,6 +76,8 @@ from vtm_bt.trees.spec import (
 GENERIC = ("Action", "Condition", "Control", "Decorator")
 #: Characters BT.CPP forbids in port names (``findForbiddenChar``).
 FORBIDDEN = frozenset(" \t\n\r<>&\"'/\\:*?|.")
+#: The attribute that names the YAML kind a BT.CPP built-in stands in for (``export``).
+KIND_MARK = "_kind"
 #: The elements <root> may hold.
 ROOT_CHILDREN = ("BehaviorTree", "include", "TreeNodesModel", "Blackboard")
 
@@ -314,10 +316,12 @@ class _Converter:
             return self._leaf(elem, tag, attrib, source)
         if "_class" in attrib:
             raise InputError(source, where, f"'_class' only on leaves, got it on built-in <{tag}>")
-        conditions = _take_conditions(attrib, source, where)
         kind_name, fixed = TAGS[tag]
+        if KIND_MARK in attrib:  # a YAML kind BT.CPP lacks, <tag> standing in for it
+            kind_name, fixed, attrib = _marked(tag, attrib, source, where)
+        conditions = _take_conditions(attrib, source, where)
         kind = KINDS[kind_name]
-        given = kind.given("xml", tag)
+        given = kind.given("xml", None if KIND_MARK in elem.attrib else tag)
         options: dict[str, Any] = dict(fixed)
         for attr, text in attrib.items():
             if attr == "name":
@@ -390,6 +394,23 @@ class _Converter:
         values = {**attrib, **({"_class": dotted} if dotted is not None else {})}
         return NodeSpec(kind=LEAF, source=source, where=where, name=name, leaf=leaf,
                         params=values, params_are_text=True, tag=leaf).with_conditions(conditions)
+
+
+def _marked(tag: str, attrib: dict[str, str], source: str,
+            where: str) -> tuple[str, dict[str, Any], dict[str, str]]:
+    """A ``_kind="K"`` element (``export``): kind K, its options from the ``_<option>``
+    attributes; the BT.CPP ports of the stand-in ``tag`` are BT.CPP's, and dropped."""
+    kind_name = attrib.pop(KIND_MARK)
+    marked = [name for name, kind in KINDS.items() if not kind.tags]
+    if kind_name not in marked:
+        raise InputError(source, where, f"a kind BT.CPP lacks for '{KIND_MARK}' of <{tag}>, "
+                         f"one of {', '.join(marked)}, got '{kind_name}'"
+                         + did_you_mean(kind_name, marked))
+    options = KINDS[kind_name].options
+    kept = {attr: text for attr, text in attrib.items()
+            if attr in ("name", *CONDITIONS) or not _is_port_name(attr)}
+    return kind_name, {}, {attr.removeprefix("_") if attr.removeprefix("_") in options else attr:
+                           text for attr, text in kept.items()}
 
 
 def _is_port_name(attr: str) -> bool:
