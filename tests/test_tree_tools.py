@@ -78,7 +78,8 @@ def test_tick_while_running_ends_a_tree_that_returns_failure(tiny, tmp_path, cap
 def test_tick_while_running_ends_a_tree_that_returns_success(tiny, tmp_path) -> None:
     tree = write(tmp_path, "steps.yaml", "embodiment: pioneer\nroot:\n  StepForward: {}\n")
     code, report = run_report(tiny, tree, "--tick-while-running")
-    assert (code, report["failure"], report["steps"]) == (1, "the tree returned SUCCESS", 1)
+    assert (code, report["failure"], report["steps"]) == (0, "the tree returned SUCCESS", 1)
+    assert report["tree_status"] == "SUCCESS" and not report["reached"]
     # without it the tree is ticked again and again, until a budget is spent
     code, report = run_report(tiny, tree, "--max-steps", "3")
     assert (code, report["failure"], report["steps"]) == (1, "step budget spent (3 steps)", 3)

@@ -1,8 +1,9 @@
 """The ``vtm-bt`` command line (docs/cli.md).
 
-Exit codes: 0 success (for ``run``: the target was reached), 1 a run that did not reach the
-target, 2 bad input (one line on stderr naming the file, the place and what was expected;
-``tree check``: one such line per error of the tree).
+Exit codes: 0 success (for ``run``: the target was reached, or with ``--tick-while-running``
+the tree returned SUCCESS), 1 a run that did not reach the target, 2 bad input (one line on
+stderr naming the file, the place and what was expected; ``tree check``: one such line per
+error of the tree).
 """
 
 from __future__ import annotations
@@ -131,7 +132,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(result_line(error.result), flush=True)
         raise
     print(result_line(report))
-    return 0 if report["reached"] else 1
+    return 0 if report["reached"] or report["tree_status"] == "SUCCESS" else 1
 
 
 # -- serve ------------------------------------------------------------------------------------
@@ -353,8 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "URL); once per camera, left first")
     r.add_argument("--tick-while-running", action="store_true",
                    help="also end the run when the root is not RUNNING after a tick (SUCCESS, "
-                        "FAILURE or SKIPPED), as BehaviorTree.CPP's tickWhileRunning (default: "
-                        "tick until arrival or a budget)")
+                        "FAILURE or SKIPPED), as BehaviorTree.CPP's tickWhileRunning; exit 0 "
+                        "when it returned SUCCESS (default: tick until arrival or a budget)")
     _tree_id_argument(r)
     r.set_defaults(func=cmd_run)
 

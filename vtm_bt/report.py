@@ -53,6 +53,7 @@ def build_report(outcome: Outcome, driver: Driver, path: PathSpec | None, taught
         "failure": failure,
         "steps": outcome.steps,
         "ticks": outcome.ticks,
+        "tree_status": outcome.tree_status,
         "sim_time_s": round(sim_time, 2),
         "wall_time_s": round(wall_time, 2),
         "start_pose": start.to_file(),

@@ -33,12 +33,14 @@ from vtm_bt.trees.nodes.base import outcome
 @dataclass
 class Outcome:
     """How a run ended: ``stopped`` = the tree's own belief it arrived; ``failure`` = why it
-    ended otherwise (None when stopped)."""
+    ended otherwise (None when stopped); ``tree_status`` = the root's last outcome (SUCCESS,
+    FAILURE, SKIPPED, RUNNING) when the tree ended the run (``tick_while_running``), else None."""
 
     stopped: bool
     failure: str | None
     ticks: int
     steps: int
+    tree_status: str | None = None
 
 
 class Session:
@@ -116,6 +118,7 @@ class Session:
         exception in a leaf or the driver ends it with its message as the failure.
         """
         failure: str | None = None
+        tree_status: str | None = None
         start = self.driver.now()
         try:
             while not self.arrived:
@@ -129,7 +132,8 @@ class Session:
                     failure = f"time budget spent ({max_time:.0f} s)"
                     break
                 if self.tick() != Status.RUNNING and tick_while_running and not self.arrived:
-                    failure = f"the tree returned {outcome(self.root).value}"
+                    tree_status = outcome(self.root).value
+                    failure = f"the tree returned {tree_status}"
                     break
         except KeyboardInterrupt:
             failure = "interrupted"
@@ -138,7 +142,7 @@ class Session:
         finally:
             self.halt()
         result = Outcome(stopped=self.arrived and failure is None, failure=failure,
-                         ticks=self.tree.count, steps=self.steps)
+                         ticks=self.tree.count, steps=self.steps, tree_status=tree_status)
         self.close()
         return result
 
