@@ -8,7 +8,7 @@ import io
 import json
 from pathlib import Path
 
-from vtm_bt.experiments.runs_table import COLUMNS, runs_csv, runs_rows
+from vtm_bt.experiments.runs_table import COLUMNS, RUN_EXPERIMENTS, runs_csv, runs_rows
 
 RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results"
 
@@ -37,4 +37,11 @@ def test_study_rows_carry_their_value_and_the_csv_reads_back() -> None:
 
 
 def test_experiments_without_runs_give_no_rows() -> None:
-    assert runs_rows(json.loads((RESULTS / "path_formation.json").read_text())) == []
+    for name in ("path_formation.json", "location_estimation.json"):
+        assert runs_rows(json.loads((RESULTS / name).read_text())) == []
+
+
+def test_the_run_experiments_are_navigation_and_every_study() -> None:
+    from vtm_bt.experiments.studies import STUDIES
+
+    assert set(RUN_EXPERIMENTS) == {"navigation", *STUDIES}

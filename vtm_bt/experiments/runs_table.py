@@ -14,13 +14,19 @@ import io
 from collections.abc import Iterator
 from typing import Any
 
+#: The experiments whose results are runs: navigation and the robustness studies.
+RUN_EXPERIMENTS = ("navigation", "occlusion", "lighting", "moving-obstacles", "kidnapped")
+
 COLUMNS = ("method", "value", "run", "seed", "success", "steps", "sim_minutes", "wall_seconds",
            "start_x", "start_y", "start_deg", "final_x", "final_y", "final_deg",
            "distance_to_target_m", "failure")
 
 
 def _groups(result: dict[str, Any]) -> Iterator[tuple[str, str, list[dict[str, Any]]]]:
-    """(method, value, runs) of every batch of runs in a result."""
+    """(method, value, runs) of every batch of runs in a navigation or study result (other
+    experiments, whose results are not runs, have none)."""
+    if result.get("experiment") not in RUN_EXPERIMENTS:
+        return
     methods = [("vtm-bt", result)] + list((result.get("baselines") or {}).items())
     for method, part in methods:
         detail = part.get("runs_detail") or []
