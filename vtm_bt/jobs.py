@@ -47,37 +47,32 @@ def lookup(fn: Callable[[Any], Any], name: Any, option: str) -> Any:
         raise InputError(option, None, str(exc.args[0])) from None
 
 
+def _argument(text: str, kind: Callable[[str], Any], ok: Callable[[Any], bool],
+              expected: str) -> Any:
+    """``kind(text)`` when it converts and passes ``ok``; else argparse's one-line error."""
+    try:
+        value = kind(text)
+    except ValueError:
+        value = None
+    if value is None or not ok(value):
+        raise argparse.ArgumentTypeError(f"{expected}, not {text!r}")
+    return value
+
+
 def seed_argument(text: str) -> int:
     """A command-line seed: an integer >= 0 (numpy's generators refuse negative ones)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"an integer >= 0, not {text!r}")
-    return value
+    return _argument(text, int, lambda v: v >= 0, "an integer >= 0")
 
 
 def positive_int(text: str) -> int:
     """A command-line count of at least 1 (runs, steps, workers)."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"an integer >= 1, not {text!r}")
-    return value
+    return _argument(text, int, lambda v: v >= 1, "an integer >= 1")
 
 
 def positive_float(text: str) -> float:
     """A command-line number above 0 and finite (a speed, a duration)."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"a finite number above 0, not {text!r}")
-    return value
+    return _argument(text, float, lambda v: math.isfinite(v) and v > 0.0,
+                     "a finite number above 0")
 
 
 def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
