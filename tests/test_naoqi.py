@@ -4,6 +4,7 @@ read), and the faults: an unreachable port, a server that closes, hangs or is ki
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -419,3 +420,37 @@ def test_ctrl_c_mid_walk_stops_the_served_robot(server: NaoqiServer, small_world
     pose = server.sim.true_pose()
     let_simulated_time_pass(server, 3.0)
     assert server.sim.true_pose() == pose
+
+
+BAD_ARGS = (None, "x", -1e308, float("nan"), float("inf"), [], [[1.0]], {"a": 1}, 10**30)
+SERVED_CALLS = (("ALMotion", "moveTo", 3), ("ALMotion", "moveToward", 3),
+                ("ALMotion", "angleInterpolation", 4), ("ALMotion", "setAngles", 3),
+                ("ALMotion", "getAngles", 2), ("ALMotion", "getRobotPosition", 1),
+                ("ALRobotPosture", "goToPosture", 2), ("ALVideoDevice", "getImageRemote", 1),
+                ("ALVideoDevice", "subscribeCamera", 5), ("ALMemory", "getListData", 1),
+                ("ALMemory", "getData", 1))
+
+
+def test_hostile_calls_to_the_served_nao_fail_alone_and_the_robot_still_walks(
+        server: NaoqiServer) -> None:
+    """Every served method called with wrong types, NaN, infinities and huge values (seeded):
+    each call fails or answers, none takes the service down, and a driver then walks."""
+    rng = np.random.default_rng(5)
+    raw = qi.Session()
+    raw.connect(server.url)
+    for _ in range(120):
+        service, method, arity = SERVED_CALLS[rng.integers(len(SERVED_CALLS))]
+        args = [BAD_ARGS[rng.integers(len(BAD_ARGS))] for _ in range(arity)]
+        # a refused call is fine; a server that stops answering is not
+        with contextlib.suppress(RuntimeError, TypeError, ValueError, OverflowError):
+            getattr(raw.service(service), method)(*args)
+    raw.close()
+    driver = NaoqiDriver(driver_url(server), timeout=TIMEOUT)
+    try:
+        start = server.sim.true_pose()
+        driver.walk(0.1)
+        wait_until_idle(driver, timeout=5.0)
+        moved = server.sim.true_pose()
+        assert math.hypot(moved.x - start.x, moved.y - start.y) == pytest.approx(0.1, abs=0.05)
+    finally:
+        driver.close()
