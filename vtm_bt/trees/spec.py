@@ -26,7 +26,7 @@ XML's ``<SubTree>`` is no row of the table: it becomes a :data:`SCOPED_SUBTREE` 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal, get_origin
 
@@ -111,6 +111,18 @@ class Opt:
         else:
             checked = params.coerce(value, self.hint)
         return self.check(checked) if self.check is not None else checked
+
+
+def fill_defaults(options: dict[str, Any], given: Mapping[str, Opt],
+                  missing: Callable[[str], Exception]) -> None:
+    """Add the default of every option of ``given`` left out of ``options``; raise
+    ``missing(name)`` (an error in the file's own words) for a required one."""
+    for name, opt in given.items():
+        if name in options or opt.default is ABSENT:
+            continue
+        if opt.default is REQUIRED:
+            raise missing(name)
+        options[name] = opt.default
 
 
 def port(hint: Any, default: Any = REQUIRED, **extra: Any) -> Opt:

@@ -58,10 +58,8 @@ from vtm_bt.trees.nodes.conditions import CONDITIONS
 from vtm_bt.trees.nodes.ports import BOOL_WORDS
 from vtm_bt.trees.params import OutOfRange
 from vtm_bt.trees.spec import (
-    ABSENT,
     KINDS,
     LEAF,
-    REQUIRED,
     SCOPED_SUBTREE,
     TAGS,
     Arity,
@@ -69,6 +67,7 @@ from vtm_bt.trees.spec import (
     Opt,
     TreeSpec,
     count_words,
+    fill_defaults,
     unsupported,
 )
 
@@ -332,12 +331,8 @@ class _Converter:
                                  f"{', '.join(allowed)}, got '{attr}'"
                                  + did_you_mean(attr, (*allowed, *CONDITIONS)))
             options[attr] = _option(tag, attr, text, given[attr], source, where)
-        for opt, spec in given.items():
-            if opt in options or spec.default is ABSENT:
-                continue
-            if spec.default is REQUIRED:
-                raise InputError(source, where, f"a {opt} attribute on <{tag}>")
-            options[opt] = spec.default
+        fill_defaults(options, given,
+                      lambda opt: InputError(source, where, f"a {opt} attribute on <{tag}>"))
         _check_children(elem, tag, kind.children, source)
         children = tuple(self.convert(c, source, chain) for c in elem.children)
         return NodeSpec(kind=kind_name, source=source, where=where, name=attrib.get("name", tag),

@@ -20,16 +20,15 @@ from vtm_bt.trees import params
 from vtm_bt.trees.nodes.conditions import CONDITIONS
 from vtm_bt.trees.params import OutOfRange
 from vtm_bt.trees.spec import (
-    ABSENT,
     BUILTIN_KINDS,
     KINDS,
     LEAF,
-    REQUIRED,
     SUBTREE,
     Kind,
     NodeSpec,
     TreeSpec,
     count_words,
+    fill_defaults,
     unsupported,
 )
 
@@ -186,12 +185,7 @@ def _parse_parent(key: str, kind: Kind, body: Any, source: str, where: str, path
                              f"got '{opt}'" + did_you_mean(str(opt), (*allowed, *CONDITIONS)))
         if opt in given:
             options[opt] = check_option(key, opt, val, given[opt], source, place)
-    for opt, spec in given.items():
-        if opt in options or spec.default is ABSENT:
-            continue
-        if spec.default is REQUIRED:
-            raise InputError(source, where, f"'{opt}:' for {key}")
-        options[opt] = spec.default
+    fill_defaults(options, given, lambda opt: InputError(source, where, f"'{opt}:' for {key}"))
     children: tuple[NodeSpec, ...] = ()
     if link == "child":
         if "child" not in body:
