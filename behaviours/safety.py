@@ -10,7 +10,7 @@ from py_trees.common import Access, Status
 
 from behaviours.base import Leaf, resource
 from vtm_bt import keys
-from vtm_bt.control.avoidance import Avoidance, AvoidParams, Command, Senses
+from vtm_bt.control.avoidance import Avoidance, AvoidParams, Command, EvasionBudget, Senses
 from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.trees.leaf_ports import InputPort
@@ -31,19 +31,26 @@ class ObstacleAvoid(Leaf):
     SUCCESS when done. An evasion moves the robot off its visual chain, so it also asks the
     next localisation to search every location (/localisation/objects = None). Taking over,
     it stops whatever motion was under way; a preempted evasion stops only its own motion.
+
+    More than ``max_evasions`` evasions in a row with no visual step walked in between (a
+    bumper that reports false stalls, a robot trapped among people) give the run up: the robot
+    stops, /nav/gave_up holds the reason (the runner ends the run with it) and the leaf fails.
     """
 
-    KEYS = {keys.NEAREST: Access.WRITE, keys.AVOIDING: Access.WRITE, keys.OBJECTS: Access.WRITE}
+    KEYS = {keys.NEAREST: Access.WRITE, keys.AVOIDING: Access.WRITE, keys.OBJECTS: Access.WRITE,
+            keys.STEPS: Access.READ, keys.GAVE_UP: Access.WRITE}
     PORTS = {"range": InputPort("set_range")}
 
     def __init__(self, name: str = "ObstacleAvoid", range: Annotated[float, above(0)] = 0.4,
                  turn: Annotated[float, between(0, 180, low_open=True)] = 45.0,
                  clearance: Annotated[float, at_least(0)] = 0.15,
                  back_off: Annotated[float, at_least(0)] = 0.1,
-                 wait: Annotated[float, at_least(0)] = 4.0) -> None:
+                 wait: Annotated[float, at_least(0)] = 4.0,
+                 max_evasions: Annotated[int, at_least(1)] = 10) -> None:
         super().__init__(name)
         self.params = AvoidParams(range=range, turn=math.radians(turn), clearance=clearance,
                                   back_off=back_off, wait=wait)
+        self.max_evasions = max_evasions
 
     def set_range(self, range: float) -> None:
         """The blocking range, metres (the ``range`` port's): from the next evasion on."""
@@ -56,6 +63,7 @@ class ObstacleAvoid(Leaf):
         self.machine = Avoidance(self.params, {s.name for s in self.driver.robot.ranges
                                                if s.yaw > 0}, position=(here.x, here.y))
         self._motion: Motion | None = None
+        self.budget = EvasionBudget(self.max_evasions)
         self.bb.set(keys.AVOIDING, False)
 
     def initialise(self) -> None:
@@ -65,9 +73,14 @@ class ObstacleAvoid(Leaf):
     def update(self) -> Status:
         readings = self.driver.ranges()
         here = self.driver.odometry()
+        was_clear = self.machine.phase == "clear"
         step = self.machine.step(Senses(
             readings=readings, bumped=self.driver.bumped(), position=(here.x, here.y),
             idle=not self.actuators.running(self._motion), now=self.driver.now()))
+        if was_clear and step.state != "clear":
+            reason = self.budget.begin(self.read(keys.STEPS, 0))
+            if reason is not None:
+                return self._give_up(reason)
         for command in step.commands:
             self._send(command)
         self.bb.set(keys.NEAREST, min(readings.values(), default=math.inf))
@@ -76,6 +89,15 @@ class ObstacleAvoid(Leaf):
             self.bb.set(keys.OBJECTS, None)
         self.feedback_message = step.message
         return STATUS[step.state]
+
+    def _give_up(self, reason: str) -> Status:
+        self.actuators.stop()
+        self._motion = None
+        self.machine.reset()
+        self.bb.set(keys.AVOIDING, False)
+        self.bb.set(keys.GAVE_UP, reason)
+        self.feedback_message = reason
+        return Status.FAILURE
 
     def _send(self, command: Command) -> None:
         if command.kind == "stop":

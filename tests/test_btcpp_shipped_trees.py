@@ -107,7 +107,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
          'it":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
@@ -151,7 +151,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
          'it":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
@@ -192,7 +192,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
          'it":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
@@ -251,7 +251,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
          'it":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
@@ -307,7 +307,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
          'it":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
@@ -351,7 +351,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
          'it":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',

@@ -213,8 +213,8 @@ def test_check_lists_every_error_in_file_order(tmp_path, capsys) -> None:
         "(did you mean 'Detect'?)",
         f"{tree}:line 6: a valid script for 'code' of script (expected an expression after "
         "':=' but the script ends at column 6 of 'x := ')",
-        f"{tree}:line 7: a parameter of leaf 'ObstacleAvoid' (back_off, clearance, range, turn, "
-        "wait), got 'rang' (did you mean 'range'?)",
+        f"{tree}:line 7: a parameter of leaf 'ObstacleAvoid' (back_off, clearance, "
+        "max_evasions, range, turn, wait), got 'rang' (did you mean 'range'?)",
         f"{tree}:line 8: an existing tree file for subtree, 'missing.yaml' not found",
         f"{tree}:line 9: expected float for 'turn', got str 'far' (leaf 'Explore')",
         f"{sub}:line 3: a parameter of leaf 'StepForward' (step), got 'stepp' (did you mean "

@@ -1,8 +1,8 @@
 """Blackboard keys: the contract between the runner and the leaves.
 
-The leaves (behaviours/) write and read these; the runner reads /nav/arrived and /nav/steps to
-end a run. One place so that a typo is an import error, not a silent new key. Namespaces:
-/perception, /localisation, /motion, /safety, /nav.
+The leaves (behaviours/) write and read these; the runner reads /nav/arrived, /nav/gave_up
+and /nav/steps to end a run. One place so that a typo is an import error, not a silent new
+key. Namespaces: /perception, /localisation, /motion, /safety, /nav.
 """
 
 FRAMES = "/perception/frames"  # list[Frame] of the last look-around
@@ -13,5 +13,6 @@ OBJECTS = "/localisation/objects"  # set[int] of model ids to match next (pruned
 CORRECTION = "/motion/correction"  # radians of the last heading correction (CCW), or None
 STEPS = "/nav/steps"  # int: visual steps walked
 ARRIVED = "/nav/arrived"  # bool: the tree believes it reached the target
+GAVE_UP = "/nav/gave_up"  # str: why a leaf gave the run up (the runner ends it)
 NEAREST = "/safety/nearest"  # float: nearest range reading, metres
 AVOIDING = "/safety/avoiding"  # bool: ObstacleAvoid is evading

@@ -4,11 +4,11 @@ A ``Session`` owns one py_trees BehaviourTree, its initial blackboard, the robot
 ``Actuators`` (one owner per motion) and the trace observer. Each ``tick()`` ticks the tree
 once and then lets time pass: a Clocked driver (the simulator) is advanced by ``tick_period``
 simulated seconds, a real robot is given the rest of the period in wall time. ``run()`` ticks
-until the tree believes it arrived (Stop wrote /nav/arrived), the step, tick or time budget is
-spent, or something fails - and, with ``tick_while_running`` (BehaviorTree.CPP's
-``tickWhileRunning``), also once the root returns anything but RUNNING; the robot is stopped in
-every case and the session closed (``BehaviourTree.shutdown()``, every blackboard client of the
-tree released).
+until the tree believes it arrived (Stop wrote /nav/arrived), a leaf gave the run up (wrote
+/nav/gave_up), the step, tick or time budget is spent, or something fails - and, with
+``tick_while_running`` (BehaviorTree.CPP's ``tickWhileRunning``), also once the root returns
+anything but RUNNING; the robot is stopped in every case and the session closed
+(``BehaviourTree.shutdown()``, every blackboard client of the tree released).
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ class Session:
         for key in list(Blackboard.storage):  # values an earlier run left behind
             Blackboard.unset(key)
         self.bb = py_trees.blackboard.Client(name="runner")
-        for key in (keys.ARRIVED, keys.STEPS):
+        for key in (keys.ARRIVED, keys.STEPS, keys.GAVE_UP):
             self.bb.register_key(key, Access.READ)
         for key, value in loaded.blackboard.items():
             self.bb.register_key(key, Access.WRITE)
@@ -98,13 +98,18 @@ class Session:
         return bool(self.bb.get(keys.ARRIVED)) if self.bb.exists(keys.ARRIVED) else False
 
     @property
+    def gave_up(self) -> str | None:
+        """Why a leaf gave the run up (/nav/gave_up), or None."""
+        return self.bb.get(keys.GAVE_UP) if self.bb.exists(keys.GAVE_UP) else None
+
+    @property
     def steps(self) -> int:
         """The visual steps the tree counted (/nav/steps)."""
         return int(self.bb.get(keys.STEPS)) if self.bb.exists(keys.STEPS) else 0
 
     def blackboard(self, key: str, default: Any = None) -> Any:
         """A blackboard value by absolute key, or ``default`` (debugging and tests read any
-        key; the run itself reads only /nav/arrived and /nav/steps)."""
+        key; the run itself reads only /nav/arrived, /nav/gave_up and /nav/steps)."""
         return Blackboard.get(key) if Blackboard.exists(key) else default
 
     def run(self, max_steps: int = 200, max_ticks: int = 200_000,
@@ -122,6 +127,9 @@ class Session:
         start = self.driver.now()
         try:
             while not self.arrived:
+                if self.gave_up is not None:
+                    failure = self.gave_up
+                    break
                 if self.steps >= max_steps:
                     failure = f"step budget spent ({max_steps} steps)"
                     break

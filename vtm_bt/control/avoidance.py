@@ -12,7 +12,9 @@ danger and is left alone. An evasion:
    circle, and at least once after a bump (the range sensors may not see what the body hit);
 3. walks ``clearance`` metres; a bump on that walk backs off and turns again.
 
-Still blocked after a full circle is "boxed in". Units: metres, radians, seconds (the
+Still blocked after a full circle is "boxed in". ``EvasionBudget`` bounds the evasions in a row
+that no progress separates (a robot whose bumper reports false stalls would otherwise evade for
+ever). Units: metres, radians, seconds (the
 driver's clock); the odometry position (metres) tells whether the robot is moving.
 """
 
@@ -178,3 +180,31 @@ class Avoidance:
         left = min((v for k, v in readings.items() if k in self.left), default=math.inf)
         right = min((v for k, v in readings.items() if k not in self.left), default=math.inf)
         return -1.0 if left < right else 1.0
+
+
+class EvasionBudget:
+    """At most ``limit`` evasions in a row without progress in between.
+
+    Progress is any count that grows while the robot gets on with its job (the visual steps
+    walked); an evasion that begins after it grew starts a new series.
+
+    Raises:
+        ValueError: limit below 1.
+    """
+
+    def __init__(self, limit: int) -> None:
+        if limit < 1:
+            raise ValueError(f"at least 1 evasion must be allowed, got {limit}")
+        self.limit = limit
+        self._progress: int | None = None
+        self._series = 0
+
+    def begin(self, progress: int) -> str | None:
+        """Count an evasion beginning with ``progress`` reached; the reason to give up when it
+        is one too many, else None."""
+        if progress != self._progress:
+            self._progress, self._series = progress, 0
+        self._series += 1
+        if self._series <= self.limit:
+            return None
+        return f"gave up: {self.limit} evasions in a row without progress ({progress} steps)"
