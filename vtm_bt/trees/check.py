@@ -51,10 +51,12 @@ def check_tree(path: str | Path, registries: Mapping[str, Registry],
     try:
         spec = loader._read(path, path, tree_id)
         chosen = loader._choose_embodiment(spec, registries, embodiment)
+        leaves = Leaves(registries, chosen)
+        errors = list(_node_errors(spec.root, path.parent, (path.resolve(),), leaves, chosen))
     except InputError as error:
         return [error], 0
-    leaves = Leaves(registries, chosen)
-    errors = list(_node_errors(spec.root, path.parent, (path.resolve(),), leaves, chosen))
+    except RecursionError:  # nested thousands deep: the loader's one error says so
+        return [first], 0
     files = list(dict.fromkeys([str(path), *(e.source for e in errors)]))
     return sorted(errors or [first], key=lambda e: (files.index(e.source), _line(e))), 0
 
