@@ -74,7 +74,7 @@ def test_from_files_runs_the_session_of_vtm_bt_debug(small_world_file, small_map
     assert debugger.repl(io.StringIO("s\ns\nq\n"), out) == 0
     text = out.getvalue()
     assert "--- tick 2 " in text and text.rstrip().endswith("stopped.")
-    assert debugger.session.closed and not debugger.session.driver.busy()
+    assert debugger.source.session.closed and not debugger.source.session.driver.busy()
 
 
 def test_continue_with_a_bad_count_says_so(harness, small_map) -> None:

@@ -127,7 +127,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                           seed=args.seed, max_steps=args.max_steps, max_time=args.max_time,
                           report_file=args.report,
                           plot_file=args.plot, trace_file=args.trace, display=args.display,
-                          tree_id=args.tree_id, tick_while_running=args.tick_while_running)
+                          tree_id=args.tree_id, tick_while_running=args.tick_while_running,
+                          driver_url=args.driver)
     except OutputError as error:  # the run is done: its result line first, then the error
         print(result_line(error.result), flush=True)
         raise
@@ -186,6 +187,15 @@ def cmd_debug(args: argparse.Namespace) -> int:
 
     return Debugger.from_files(args.tree, args.world, args.map, embodiment_name=args.embodiment,
                                tree_id=args.tree_id, seed=args.seed).repl(sys.stdin, sys.stdout)
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from vtm_bt.debugger import Debugger
+    from vtm_bt.replay import ReplaySource, read_trace, summary
+
+    trace = read_trace(args.trace)
+    print(summary(trace))
+    return Debugger(ReplaySource(trace)).repl(sys.stdin, sys.stdout)
 
 
 # -- tree -------------------------------------------------------------------------------------
@@ -383,6 +393,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seeds the simulator (default 0)")
     _tree_id_argument(d)
     d.set_defaults(func=cmd_debug)
+
+    rp = sub.add_parser("replay", help="step through a recorded trace with debug's commands "
+                        "(no world, no simulator)")
+    rp.add_argument("trace", help="a trace file written by run --trace (JSON lines)")
+    rp.set_defaults(func=cmd_replay)
 
     tr = sub.add_parser("tree", help="tree files: check, draw, export; the leaves' palette "
                         "(no map, no world)").add_subparsers(dest="tree_verb", required=True)

@@ -1,21 +1,26 @@
-"""``vtm-bt debug``: step a tree tick by tick in the terminal, on a runner ``Session``.
+"""``vtm-bt debug`` and ``vtm-bt replay``: step a tree tick by tick in the terminal.
 
-After every tick it prints the tree with statuses and the blackboard keys that changed.
+The command loop runs over a :class:`TickSource`: a live runner ``Session`` (:class:`LiveSource`,
+any driver: the simulator or a robot) or a recorded trace (``vtm_bt.replay.ReplaySource``).
+After every tick it prints the tick's poses, the tree with statuses and the blackboard keys
+that changed.
 Commands (one per line): ``s``/``step`` (or an empty line) ticks once; ``c [N]``/``continue [N]``
-ticks N times (default: until a breakpoint or arrival); ``b NODE`` breaks after a tick in which
-the node NODE ran, ``b NODE:STATUS`` when it ended in STATUS, ``b STATUS`` when the root ended
-in STATUS; ``d`` deletes breakpoints; ``show [NODE]`` lists every node with its id, path and
-status, or shows one; ``v FILE`` saves the current camera view(s); ``bb`` prints the
-blackboard; ``t`` prints the tree; ``q``/``quit`` stops the robot and leaves. NODE is a path
-(``Navigate/Visual step/Detect``; a repeated sibling name ``Walk/StepForward#2``), an id (the
-depth-first number from 1 at the root, ``9`` or ``#9``) or a name no other node has.
+ticks N times (default: until a breakpoint, arrival or the trace's end); ``b NODE`` breaks after
+a tick in which the node NODE ran, ``b NODE:STATUS`` when it ended in STATUS, ``b STATUS`` when
+the root ended in STATUS; ``d`` deletes breakpoints; ``show [NODE]`` lists every node with its
+id, path and status, or shows one; ``v FILE`` saves the current camera view(s) (live only);
+``bb`` prints the blackboard; ``t`` prints the tree; ``q``/``quit`` stops the robot and leaves.
+NODE is a path (``Navigate/Visual step/Detect``; a repeated sibling name
+``Walk/StepForward#2``), an id (the depth-first number from 1 at the root, ``9`` or ``#9``) or
+a name no other node has.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import IO
+from typing import IO, Any, Protocol
 
 import py_trees
 from py_trees.common import Status
@@ -26,19 +31,123 @@ from vtm_bt.images import write_image
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.runner import Session
-from vtm_bt.trace import NodeInfo
+from vtm_bt.trace import Named, NodeInfo, RunContext
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.world.loader import load_world
 
 STATUSES = {s.value: s for s in Status}
 
 
-class Debugger:
-    """An interactive loop over a runner Session (any driver: the simulator or a robot)."""
+class TickSource(Protocol):
+    """What the debugger steps through: a live session or a recorded trace.
+
+    Attributes:
+        verb: the command that runs it (``debug``, ``replay``), for the banner.
+        last: the last tick's record, as the trace holds it (``{}`` before the first tick).
+        arrived: the tree wrote /nav/arrived.
+    """
+
+    verb: str
+
+    @property
+    def last(self) -> Mapping[str, Any]: ...
+
+    @property
+    def arrived(self) -> bool: ...
+
+    def nodes(self) -> Iterable[Named]:
+        """Every node, in uid order."""
+
+    def find(self, spec: str) -> Named:
+        """A node by path, uid or unique name (KeyError with the choices otherwise)."""
+
+    def tick(self) -> bool:
+        """Tick once; False when there is nothing more to tick (a trace's end)."""
+
+    def tree(self) -> str:
+        """The tree drawn with the last tick's statuses."""
+
+    def status(self, node: Named) -> str:
+        """One node's status after the last tick."""
+
+    def describe(self, node: Named) -> str:
+        """One node in detail: its type, status and what else the source knows."""
+
+    def blackboard(self) -> str:
+        """The blackboard after the last tick."""
+
+    def save_view(self, target: Path, out: IO[str]) -> None:
+        """Save the current camera view(s) at ``target``, or say why not."""
+
+    def halt(self) -> None:
+        """Stop the robot (nothing to do in a trace)."""
+
+    def close(self) -> None:
+        """Release what the source holds."""
+
+
+class LiveSource:
+    """A runner Session as a tick source (any driver: the simulator or a robot)."""
+
+    verb = "debug"
 
     def __init__(self, session: Session) -> None:
         self.session = session
-        self.breaks: list[tuple[NodeInfo | None, Status | None]] = []
+
+    @property
+    def last(self) -> Mapping[str, Any]:
+        return self.session.recorder.last
+
+    @property
+    def arrived(self) -> bool:
+        return self.session.arrived
+
+    def nodes(self) -> Iterable[NodeInfo]:
+        return self.session.nodes
+
+    def find(self, spec: str) -> NodeInfo:
+        return self.session.nodes.find(spec)
+
+    def tick(self) -> bool:
+        self.session.tick()
+        return True
+
+    def tree(self) -> str:
+        return py_trees.display.unicode_tree(self.session.root, show_status=True)
+
+    def status(self, node: Named) -> str:
+        return self.find(node.path).behaviour.status.value
+
+    def describe(self, node: Named) -> str:
+        behaviour = self.find(node.path).behaviour
+        return (f"{node.label}: {type(behaviour).__name__} {behaviour.status.value}"
+                + (f" -- {behaviour.feedback_message}" if behaviour.feedback_message else ""))
+
+    def blackboard(self) -> str:
+        return py_trees.display.unicode_blackboard()
+
+    def save_view(self, target: Path, out: IO[str]) -> None:
+        driver = self.session.driver
+        for frame in driver.capture():
+            path = target
+            if len(driver.robot.cameras) > 1:
+                path = target.with_name(f"{target.stem}_{frame.camera}{target.suffix}")
+            write_image(path, frame.image)
+            out.write(f"saved {path}\n")
+
+    def halt(self) -> None:
+        self.session.halt()
+
+    def close(self) -> None:
+        self.session.close()
+
+
+class Debugger:
+    """An interactive loop over a tick source (a runner Session is wrapped as a LiveSource)."""
+
+    def __init__(self, source: TickSource | Session) -> None:
+        self.source = LiveSource(source) if isinstance(source, Session) else source
+        self.breaks: list[tuple[Named | None, Status | None]] = []
 
     @classmethod
     def from_files(cls, tree: str | Path, world: str | Path, map_file: str | Path, *,
@@ -50,34 +159,33 @@ class Debugger:
         indexed = IndexedMap.from_map(load_map(map_file))
         loaded = load_tree(tree, REGISTRIES, embodiment_name, tree_id=tree_id)
         driver = SimDriver(spec, embodiment(loaded.embodiment).robot, seed=seed)
-        return cls(Session(loaded, driver, indexed))
-
-    @property
-    def root(self) -> py_trees.behaviour.Behaviour:
-        return self.session.root
+        context = RunContext(spec, indexed.taught, str(map_file), "sim", seed, spec.start)
+        return cls(Session(loaded, driver, indexed, context=context))
 
     def _hit(self) -> str | None:
-        visited = self.session.recorder.last.get("statuses", {})
+        visited = self.source.last.get("statuses", {})
+        root = next(iter(self.source.nodes()))
         for node, status in self.breaks:
-            if node is None:
-                if self.root.status == status:
-                    return f"root is {status.value}"
+            value = visited.get((node or root).path)
+            if value is None or status not in (None, STATUSES[value]):
                 continue
-            value = visited.get(node.path)
-            if value is not None and status in (None, STATUSES[value]):
-                return f"{node.label} is {value}"
+            return f"{node.label} is {value}" if node else f"root is {value}"
         return None
 
-    def _tick(self, out: IO[str], quiet: bool = False) -> None:
-        self.session.tick()
+    def _tick(self, out: IO[str], quiet: bool = False) -> bool:
+        """Tick once (and show it unless ``quiet``); False, said, when the trace ended."""
+        if not self.source.tick():
+            out.write(f"the trace ended at tick {self.source.last.get('tick', 0)}\n")
+            return False
         if not quiet:
             self._show(out)
+        return True
 
     def _show(self, out: IO[str]) -> None:
-        rec = self.session.recorder.last
+        rec = self.source.last
         out.write(f"--- tick {rec.get('tick')}  t={rec.get('time')} s  "
                   f"pose={rec.get('true_pose')}  odometry={rec.get('odometry')}\n")
-        out.write(py_trees.display.unicode_tree(self.root, show_status=True) + "\n")
+        out.write(self.source.tree() + "\n")
         for key, value in rec.get("changed", {}).items():
             out.write(f"  {key} = {json.dumps(value)}\n")
 
@@ -86,7 +194,7 @@ class Debugger:
         words = line.split()
         verb, rest = (words[0], words[1:]) if words else ("s", [])
         if verb in ("q", "quit", "exit"):
-            self.session.halt()
+            self.source.halt()
             out.write("stopped.\n")
             return False
         if verb in ("s", "step"):
@@ -103,11 +211,11 @@ class Debugger:
         elif verb == "show":
             self._show_nodes(" ".join(rest), out)
         elif verb in ("v", "view") and rest:
-            self._save_view(Path(rest[0]), out)
+            self.source.save_view(Path(rest[0]), out)
         elif verb == "bb":
-            out.write(py_trees.display.unicode_blackboard() + "\n")
+            out.write(self.source.blackboard() + "\n")
         elif verb in ("t", "tree"):
-            out.write(py_trees.display.unicode_tree(self.root, show_status=True) + "\n")
+            out.write(self.source.tree() + "\n")
         else:
             out.write(__doc__.split("\n\n", 1)[1])
         return True
@@ -115,13 +223,15 @@ class Debugger:
     def _continue(self, limit: int | None, out: IO[str]) -> None:
         n = 0
         while limit is None or n < limit:
-            self._tick(out, quiet=True)
+            if not self._tick(out, quiet=True):
+                break
             n += 1
             hit = self._hit()
-            if hit or self.session.arrived:
+            if hit or self.source.arrived:
                 out.write(f"break: {hit or 'arrived'}\n")
                 break
-        self._show(out)
+        if self.source.last:
+            self._show(out)
 
     def _break(self, spec: str, out: IO[str]) -> None:
         name, colon, status = spec.rpartition(":")
@@ -132,7 +242,7 @@ class Debugger:
         elif status and status.upper() not in STATUSES:
             out.write(f"unknown status {status!r}; expected one of {sorted(STATUSES)}\n")
         else:  # KeyError (reported by repl) for an unknown node
-            self.breaks.append((self.session.nodes.find(name),
+            self.breaks.append((self.source.find(name),
                                 STATUSES[status.upper()] if status else None))
         shown = [f"{node.label if node else 'root'}{':' + when.value if when else ''}"
                  for node, when in self.breaks]
@@ -140,30 +250,18 @@ class Debugger:
 
     def _show_nodes(self, spec: str, out: IO[str]) -> None:
         """Every node (id, path, status), or one node in detail."""
-        if not spec:
-            for node in self.session.nodes:
-                out.write(f"  #{node.uid:<3} {node.path} [{node.behaviour.status.value}]\n")
+        if spec:
+            out.write(self.source.describe(self.source.find(spec)) + "\n")
             return
-        node = self.session.nodes.find(spec)
-        behaviour = node.behaviour
-        out.write(f"{node.label}: {type(behaviour).__name__} {behaviour.status.value}"
-                  + (f" -- {behaviour.feedback_message}" if behaviour.feedback_message else "")
-                  + "\n")
-
-    def _save_view(self, target: Path, out: IO[str]) -> None:
-        driver = self.session.driver
-        for frame in driver.capture():
-            path = target
-            if len(driver.robot.cameras) > 1:
-                path = target.with_name(f"{target.stem}_{frame.camera}{target.suffix}")
-            write_image(path, frame.image)
-            out.write(f"saved {path}\n")
+        for node in self.source.nodes():
+            out.write(f"  #{node.uid:<3} {node.path} [{self.source.status(node)}]\n")
 
     def repl(self, stdin: IO[str], out: IO[str]) -> int:
-        """Read commands until quit or end of input; the robot is stopped and the session
+        """Read commands until quit or end of input; the robot is stopped and the source
         closed on leaving."""
-        out.write("vtm-bt debug: s=step, c [N]=continue, b NODE[:STATUS]|STATUS=break, "
-                  "show [NODE], v FILE=save view, bb=blackboard, q=quit\n")
+        out.write(f"vtm-bt {self.source.verb}: s=step, c [N]=continue, "
+                  "b NODE[:STATUS]|STATUS=break, show [NODE], v FILE=save view, bb=blackboard, "
+                  "q=quit\n")
         try:
             while True:
                 out.write("(vtm-bt) ")
@@ -177,6 +275,6 @@ class Debugger:
                 except KeyError as exc:
                     out.write(f"{exc.args[0]}\n")
         finally:
-            self.session.halt()
-            self.session.close()
+            self.source.halt()
+            self.source.close()
         return 0

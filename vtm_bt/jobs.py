@@ -32,6 +32,7 @@ from vtm_bt.progress import Progress
 from vtm_bt.report import build_report, route_length
 from vtm_bt.runner import Session
 from vtm_bt.teaching import route_poses, teach
+from vtm_bt.trace import RunContext
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.vision.features import parse_backend
 from vtm_bt.world.free_space import clearance, free_space
@@ -117,7 +118,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              driver_options: dict[str, Any] | None = None,
              on_tick: Callable[[Session], None] | None = None,
              leaf_options: Mapping[str, Mapping[str, Any]] | None = None,
-             tree_id: str | None = None, tick_while_running: bool = False) -> dict[str, Any]:
+             tree_id: str | None = None, tick_while_running: bool = False,
+             driver_url: str | None = None) -> dict[str, Any]:
     """Run a tree file against a simulated world with a taught map; returns the report.
 
     Args:
@@ -136,6 +138,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         tree_id: the BehaviorTree of an XML file to run (default: its main tree).
         tick_while_running: also end the run when the root returns SUCCESS or FAILURE
             (``Session.run``).
+        driver_url: the URL ``driver`` was opened from, for the trace's header.
     """
     if world_file is None or isinstance(world_file, WorldSpec):
         world = world_file
@@ -150,6 +153,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
     _check_map_fits(taught, map_file, world, emb.name)
     path = lookup(world.path, taught.path, "map path") if world is not None else None
+    driver_name = driver_url if driver is not None else "sim"
     if driver is None:
         if world is None:
             raise InputError("--world", None, "a world file to simulate (or a --driver URL)")
@@ -170,7 +174,9 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     wall = time.monotonic()
     session: Session | None = None
     try:
-        session = Session(loaded, driver, indexed_map, trace=trace)
+        context = RunContext(world, taught, str(map_file) if isinstance(map_file, str | Path)
+                             else None, driver_name, seed, start)
+        session = Session(loaded, driver, indexed_map, trace=trace, context=context)
         if display:
             session.tree.add_post_tick_handler(_display_tick)
         if on_tick:

@@ -25,7 +25,7 @@ from vtm_bt import keys
 from vtm_bt.drivers.base import Clocked, Driver
 from vtm_bt.drivers.ownership import Actuators
 from vtm_bt.localisation.indexed_map import IndexedMap
-from vtm_bt.trace import NodeIndex, TraceRecorder
+from vtm_bt.trace import NodeIndex, RunContext, TraceRecorder, trace_header
 from vtm_bt.trees.loader import LoadedTree
 from vtm_bt.trees.nodes.base import outcome
 
@@ -51,11 +51,13 @@ class Session:
         driver: the robot.
         indexed_map: the taught map with its indexes (None for trees without visual leaves).
         tick_period: seconds between ticks (simulated for a Clocked driver).
-        trace: a text stream for one JSON record per tick, or None.
+        trace: a text stream for the trace's header and then one JSON record per tick, or None.
+        context: the run's world, map, driver, seed and start, for the trace's header.
     """
 
     def __init__(self, loaded: LoadedTree, driver: Driver, indexed_map: IndexedMap | None,
-                 tick_period: float = 0.1, trace: IO[str] | None = None) -> None:
+                 tick_period: float = 0.1, trace: IO[str] | None = None,
+                 context: RunContext | None = None) -> None:
         for key in list(Blackboard.storage):  # values an earlier run left behind
             Blackboard.unset(key)
         self.bb = py_trees.blackboard.Client(name="runner")
@@ -70,6 +72,9 @@ class Session:
         self.tick_period = tick_period
         self.tree = py_trees.trees.BehaviourTree(loaded.root)
         self.recorder = TraceRecorder(self.tree, driver, trace)
+        if trace is not None:
+            self.recorder.write(trace_header(self.nodes, loaded, context or RunContext(),
+                                             tick_period))
         self.tree.setup(driver=driver, actuators=self.actuators, indexed_map=indexed_map)
         self.closed = False
 

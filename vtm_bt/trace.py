@@ -1,9 +1,12 @@
 """Per-tick trace of a running tree: an observer, never inside a leaf.
 
-Each record holds the tick number, driver time, true and odometry poses, the status of every
-node that ran (by its unique path, e.g. ``Navigate/Visual step/Detect``; see
-:class:`NodeIndex`) and the blackboard keys written during the tick, with values summarised to
-JSON (frames and detections become counts and ids).
+A trace file's first record is its header (:func:`trace_header`: the tree's nodes with their
+ids, paths, types, parameters and the file and line each came from; the world, the map, the
+driver, the seed, the start and the tick period), the others are tick records
+(docs/reports.md). Each tick record holds the tick number, driver time, true and odometry
+poses, the status of every node that ran (by its unique path, e.g.
+``Navigate/Visual step/Detect``; see :class:`NodeIndex`) and the blackboard keys written
+during the tick, with values summarised to JSON (frames and detections become counts and ids).
 The recorder also keeps the true and odometry trajectories and every location estimate, for
 the run's plot.
 """
@@ -13,19 +16,70 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from typing import IO, Any
+from typing import IO, Any, Protocol, TypeVar
 from uuid import UUID
 
 import numpy as np
 import py_trees
 from py_trees.blackboard import ActivityType, Blackboard
 
+from vtm_bt import __version__
 from vtm_bt.drivers.base import Driver, GroundTruth
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import Estimate
+from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.trees.loader import LoadedTree
 from vtm_bt.vision.detection import Detection
+from vtm_bt.world.spec import WorldSpec
+
+FORMAT = "vtm-bt trace"
+"""The header's ``format``: what marks a file as a vtm-bt trace."""
+VERSION = 1
+"""The header's ``version``: the trace format this module writes."""
+
+
+class Named(Protocol):
+    """A node as lookups see it: a live :class:`NodeInfo` or a node of a trace's header."""
+
+    @property
+    def uid(self) -> int: ...
+
+    @property
+    def path(self) -> str: ...
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def label(self) -> str: ...
+
+
+N = TypeVar("N", bound=Named)
+
+
+def find_node(nodes: Sequence[N], spec: str | int) -> N:
+    """A node by its path, its uid (an int, or text such as ``9`` or ``#9``), or its name
+    when no other node has that name - tried in that order. ``nodes`` are in uid order
+    (uid 1 first).
+
+    Raises:
+        KeyError: no such node, or several of that name (the message lists the nodes).
+    """
+    text = str(spec)
+    by_path = [node for node in nodes if node.path == text]
+    if by_path:
+        return by_path[0]
+    digits = text.removeprefix("#")
+    if digits.isdigit() and 1 <= int(digits) <= len(nodes):
+        return nodes[int(digits) - 1]
+    named = [node for node in nodes if node.name == text]
+    if len(named) == 1:
+        return named[0]
+    shown = named or nodes
+    raise KeyError(f"{len(named)} nodes named {text!r}; give a path or an id, one of: "
+                   + ", ".join(node.label for node in shown))
 
 
 @dataclass(frozen=True)
@@ -43,6 +97,11 @@ class NodeInfo:
     uid: int
     path: str
     behaviour: py_trees.behaviour.Behaviour
+
+    @property
+    def name(self) -> str:
+        """The node's own name (the last part of its path, without ``#2``)."""
+        return self.behaviour.name
 
     @property
     def label(self) -> str:
@@ -84,25 +143,12 @@ class NodeIndex:
         return self._by_id[behaviour_id]
 
     def find(self, spec: str | int) -> NodeInfo:
-        """A node by its path, its uid (an int, or text such as ``9`` or ``#9``), or its name
-        when no other node has that name - tried in that order.
+        """A node by path, uid or unique name (:func:`find_node`).
 
         Raises:
             KeyError: no such node, or several of that name (the message lists the nodes).
         """
-        text = str(spec)
-        by_path = [info for info in self.nodes if info.path == text]
-        if by_path:
-            return by_path[0]
-        digits = text.removeprefix("#")
-        if digits.isdigit() and 1 <= int(digits) <= len(self.nodes):
-            return self.nodes[int(digits) - 1]
-        named = [info for info in self.nodes if info.behaviour.name == text]
-        if len(named) == 1:
-            return named[0]
-        shown = named or self.nodes
-        raise KeyError(f"{len(named)} nodes named {text!r}; give a path or an id, one of: "
-                       + ", ".join(info.label for info in shown))
+        return find_node(self.nodes, spec)
 
 
 def summarise(value: Any) -> Any:
@@ -137,6 +183,67 @@ def summarise(value: Any) -> Any:
 
 def pose_or_none(pose: Pose | None) -> list[float] | None:
     return pose.to_file() if pose is not None else None
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """What a run was set up with beyond its tree, for the trace's header.
+
+    Attributes:
+        world: the simulated (or target) world, or None.
+        taught: the map, or None.
+        map_file: the map's file, or None when the map was given loaded.
+        driver: ``"sim"`` or the robot driver's URL; None when unknown.
+        seed: the run's seed (the simulator's noise); None when unknown.
+        start: the start pose (metres, radians), or None when unknown.
+    """
+
+    world: WorldSpec | None = None
+    taught: TaughtMap | None = None
+    map_file: str | None = None
+    driver: str | None = None
+    seed: int | None = None
+    start: Pose | None = None
+
+
+def trace_header(nodes: NodeIndex, loaded: LoadedTree, context: RunContext,
+                 tick_period: float) -> dict[str, Any]:
+    """The trace's first record (docs/reports.md, "Trace header").
+
+    Args:
+        nodes: the tree's nodes (those the tick records name).
+        loaded: the loaded tree (its name, file, BehaviorTree ID, embodiment and the origin
+            of every node).
+        context: the run's world, map, driver, seed and start.
+        tick_period: seconds between ticks.
+    """
+    world, taught = context.world, context.taught
+    return {
+        "kind": "header", "format": FORMAT, "version": VERSION, "vtm_bt": __version__,
+        "tree": {"name": loaded.name,
+                 "file": str(loaded.source) if loaded.source is not None else None,
+                 "tree_id": loaded.tree_id, "embodiment": loaded.embodiment,
+                 "nodes": [_node_record(info, nodes, loaded) for info in nodes]},
+        "world": None if world is None else {
+            "name": world.name, "file": str(world.source) if world.source else None,
+            "size": list(world.size)},
+        "map": None if taught is None else {
+            "file": context.map_file, "world": taught.world, "path": taught.path,
+            "embodiment": taught.embodiment, "features": taught.features.name,
+            "locations": len(taught.locations), "models": len(taught.models)},
+        "driver": context.driver, "seed": context.seed,
+        "start": pose_or_none(context.start), "tick_period": tick_period,
+    }
+
+
+def _node_record(info: NodeInfo, nodes: NodeIndex, loaded: LoadedTree) -> dict[str, Any]:
+    parent = info.behaviour.parent
+    origin = loaded.origins.get(info.behaviour.id)
+    return {"uid": info.uid, "path": info.path, "name": info.name,
+            "parent": nodes.of(parent.id).uid if parent is not None else None,
+            "type": type(info.behaviour).__name__,
+            "parameters": origin.parameters if origin else {},
+            "file": origin.file if origin else None, "line": origin.line if origin else None}
 
 
 class TraceRecorder:
@@ -181,6 +288,7 @@ class TraceRecorder:
             self.true_path.append(truth)
         self.odometry_path.append(odometry)
         self.last = {
+            "kind": "tick",
             "tick": tree.count + 1,  # py_trees counts the tick after post-tick handlers
             "time": round(self.driver.now(), 3),
             "true_pose": pose_or_none(truth),
@@ -189,9 +297,13 @@ class TraceRecorder:
                          for uid, status in self.snapshot.visited.items()},
             "changed": changed,
         }
+        self.write(self.last)
+
+    def write(self, record: dict[str, Any]) -> None:
+        """Append one record (the header, or a tick) to the stream, if there is one."""
         if self.stream is not None:
             try:
-                self.stream.write(json.dumps(self.last) + "\n")
+                self.stream.write(json.dumps(record) + "\n")
             except OSError as error:  # a full disk: the run goes on, the caller reports it
                 self.write_error = error
                 self.stream = None

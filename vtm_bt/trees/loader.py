@@ -36,9 +36,10 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
+from uuid import UUID
 
 import py_trees
 from py_trees.ports import CONST_PREFIX, DOT_REPLACEMENT, PortsMixin
@@ -59,6 +60,7 @@ from vtm_bt.trees.spec import (
     SUBTREE,
     TAGS,
     NodeSpec,
+    Ref,
     TreeSpec,
 )
 from vtm_bt.trees.xml_format import parse_xml_text, read_elements
@@ -73,6 +75,25 @@ Registry = Mapping[str, LeafFactory]
 #: A SubTree constant as BT.CPP stores it: an int, else a double, else the text.
 _INT = re.compile(r"-?[0-9]+")
 _DOUBLE = re.compile(r"[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?")
+_LINE = re.compile(r"line ([0-9]+)")
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where a built node is written, for traces (docs/reports.md, the header's nodes).
+
+    Attributes:
+        file: the tree file as it was named (an included file's path joined to its
+            includer's folder); None for a tree built from a dict.
+        line: the 1-based line of the node's element or key; None when only a key path is
+            known.
+        parameters: its parameters (leaves: as the factory received them, ports as written)
+            or options (built-ins, defaults filled in; ``{key}`` ports as written), JSON-safe.
+    """
+
+    file: str | None
+    line: int | None
+    parameters: dict[str, Any]
 
 
 @dataclass
@@ -87,6 +108,9 @@ class LoadedTree:
             the including file wins; SubTree constants at their subtree's keys), not yet
             written to the blackboard.
         source: the file, or None when built from a dict.
+        tree_id: the BehaviorTree ID that was built, for an XML file; None for YAML.
+        origins: ``behaviour.id`` -> where that node is written (every node the file
+            describes; none for nodes a maker adds on its own).
     """
 
     name: str
@@ -94,6 +118,8 @@ class LoadedTree:
     root: py_trees.behaviour.Behaviour
     blackboard: dict[str, Any]
     source: Path | None
+    tree_id: str | None = None
+    origins: dict[UUID, Origin] = field(default_factory=dict)
 
 
 def load_tree(path: str | Path, registries: Mapping[str, Registry],
@@ -183,9 +209,10 @@ def _build(spec: TreeSpec, registries: Mapping[str, Registry], embodiment: str |
     chosen = _choose_embodiment(spec, registries, embodiment)
     blackboard = dict(spec.blackboard)
     root_spec = _inline_subtrees(spec.root, base_dir, chain, blackboard)
-    builder = _Builder(Leaves(registries, chosen), chosen, blackboard)
+    builder = _Builder(Leaves(registries, chosen), chosen, blackboard, source is not None)
     return LoadedTree(name=spec.name, embodiment=chosen, root=builder.build(root_spec, ROOT),
-                      blackboard=blackboard, source=source)
+                      blackboard=blackboard, source=source,
+                      tree_id=spec.name if spec.xml else None, origins=builder.origins)
 
 
 def _choose_embodiment(spec: TreeSpec, registries: Mapping[str, Registry],
@@ -228,6 +255,20 @@ def _inline_subtrees(node: NodeSpec, base_dir: Path, chain: tuple[Path, ...],
     return replace(root, name=node.name) if node.name else root
 
 
+def json_safe(value: Any) -> Any:
+    """A parameter as JSON holds it: ``{key}`` references as written, tuples as lists, and
+    anything else JSON lacks as its text."""
+    if isinstance(value, Ref):
+        return f"{{{value.key}}}"
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    if isinstance(value, Mapping):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return str(value)
+
+
 def _constant(text: str) -> int | float | str:
     """A SubTree port's constant as BT.CPP stores it in the subtree's blackboard."""
     if _INT.fullmatch(text):
@@ -242,18 +283,26 @@ class _Builder:
         leaves: the leaves the tree may use.
         embodiment: their embodiment's name.
         blackboard: the tree's initial values, to which SubTree constants are added.
+        from_file: the nodes come from files (else from a dict: their origins name no file).
+
+    Attributes:
+        origins: ``behaviour.id`` -> Origin of every node built so far.
     """
 
-    def __init__(self, leaves: Leaves, embodiment: str, blackboard: dict[str, Any]) -> None:
+    def __init__(self, leaves: Leaves, embodiment: str, blackboard: dict[str, Any],
+                 from_file: bool) -> None:
         self.leaves = leaves
         self.embodiment = embodiment
         self.blackboard = blackboard
+        self.from_file = from_file
         self.namespaces: set[str] = set()
+        self.origins: dict[UUID, Origin] = {}
 
     def build(self, node: NodeSpec, scope: Scope) -> py_trees.behaviour.Behaviour:
         """One node and its children, in a blackboard scope."""
+        parameters = node.options
         if node.kind == LEAF:
-            built = self._leaf(node, scope)
+            built, parameters = self._leaf(node, scope)
         elif node.kind == SCOPED_SUBTREE:
             built = self._subtree(node, scope)
         else:
@@ -262,6 +311,10 @@ class _Builder:
             built = MAKERS[node.kind](node, name, children, prepare(node))
         if isinstance(built, Boarded) and scope is not ROOT:
             built.scope = scope
+        line = _LINE.match(node.where)
+        self.origins[built.id] = Origin(node.source if self.from_file else None,
+                                        int(line.group(1)) if line else None,
+                                        json_safe(parameters))
         return attach_conditions(node, built, scope)
 
     def _subtree(self, node: NodeSpec, scope: Scope) -> SubTree:
@@ -309,7 +362,9 @@ class _Builder:
         raise InputError(node.source, node.where, f"a leaf of embodiment '{self.embodiment}' "
                          f"(or 'class:'), got unknown leaf '{node.leaf}'{hint}")
 
-    def _leaf(self, node: NodeSpec, scope: Scope) -> py_trees.behaviour.Behaviour:
+    def _leaf(self, node: NodeSpec,
+              scope: Scope) -> tuple[py_trees.behaviour.Behaviour, dict[str, Any]]:
+        """The leaf, and its parameters as its factory received them (ports as written)."""
         assert node.leaf is not None
         factory = self._factory(node)
         accepted = params.accepted_parameters(factory)
@@ -366,7 +421,9 @@ class _Builder:
             self._setup_ports(behaviour, remaps, scope)
         if wired:
             leaf_ports.wire(behaviour, wired, accepted.hints, scope)
-        return behaviour
+        given = {key: kwargs.get(key, value) for key, value in node.params.items()
+                 if key != node.class_param}
+        return behaviour, given
 
     def _setup_ports(self, leaf: Any, remaps: dict[str, str], scope: Scope) -> None:
         """py_trees' ``setup_ports``; the constants it stores on the blackboard are kept in the
