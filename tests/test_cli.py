@@ -14,7 +14,7 @@ from vtm_bt.drawing.topview import MARGIN_PX
 DATA = Path(__file__).parent / "data"
 TREES = DATA / "trees"
 NAO_NAVIGATE = Path(__file__).resolve().parents[1] / "trees" / "nao_navigate.yaml"
-TRACE_FIELDS = {"tick", "time", "true_pose", "odometry", "statuses", "changed"}
+TRACE_FIELDS = {"kind", "tick", "time", "true_pose", "odometry", "statuses", "changed"}
 
 
 def one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
@@ -127,7 +127,8 @@ def test_run_exit_code_0_when_reached(capsys, tmp_path, small_world_file,
     assert result["reached"] is True and result["stopped"] is True
     assert result["failure"] is None
     assert result["distance_to_target"] <= 0.52
-    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    header, *records = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert header["kind"] == "header" and header["seed"] == 0
     assert len(records) == result["ticks"]
     assert all(set(r) == TRACE_FIELDS for r in records)
     assert records[-1]["statuses"]["Navigate/Arrived/Stop"] == "SUCCESS"

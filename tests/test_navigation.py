@@ -34,9 +34,14 @@ def lounge_nao(lounge: WorldSpec) -> TaughtMap:
     return teach_map(lounge, None, "nao", "orb", None, quiet=True)
 
 
+def tick_records(trace: Path) -> list[dict]:
+    """The trace's tick records (its header, line 1, left out)."""
+    return [json.loads(line) for line in trace.read_text().splitlines()[1:]]
+
+
 def avoiding_ticks(trace: Path) -> list[int]:
     """Ticks at which ObstacleAvoid was RUNNING."""
-    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    records = tick_records(trace)
     return [r["tick"] for r in records if r["statuses"].get("Navigate/ObstacleAvoid") == "RUNNING"]
 
 
@@ -78,7 +83,7 @@ def test_the_white_shelf_is_avoided(lounge: WorldSpec, lounge_nao: TaughtMap,
     trace = tmp_path / "trace.jsonl"
     report = run_tree(NAO_TREE, lounge, lounge_nao, seed=3, start=start, trace_file=trace)
     assert avoiding_ticks(trace), "ObstacleAvoid never took over"
-    poses = [json.loads(line)["true_pose"] for line in trace.read_text().splitlines()]
+    poses = [record["true_pose"] for record in tick_records(trace)]
     closest = min(box_distance(np.array(p[:2]), shelf.center, shelf.size, shelf.angle)
                   for p in poses)
     assert closest > 0.16, f"the robot (radius 0.16 m) came within {closest:.2f} m"

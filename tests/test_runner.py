@@ -19,7 +19,7 @@ from vtm_bt.trees.loader import build_tree
 
 NAO_NAVIGATE = Path(__file__).resolve().parents[1] / "trees" / "nao_navigate.yaml"
 S, F, R, INV = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID
-TRACE_FIELDS = {"tick", "time", "true_pose", "odometry", "statuses", "changed"}
+TRACE_FIELDS = {"kind", "tick", "time", "true_pose", "odometry", "statuses", "changed"}
 
 
 def walker() -> dict:
@@ -102,7 +102,8 @@ def test_trace_records_every_tick_as_json(small_world) -> None:
     session = Session(loaded, driver, None, tick_period=0.05, trace=stream)
     for _ in range(52):
         session.tick()
-    records = [json.loads(line) for line in stream.getvalue().splitlines()]
+    header, *records = [json.loads(line) for line in stream.getvalue().splitlines()]
+    assert header["kind"] == "header" and header["tree"]["nodes"][1]["path"] == "Walk/StepForward"
     assert len(records) == 52
     assert all(set(r) == TRACE_FIELDS for r in records)
     first_tick = records[0]["tick"]
@@ -130,7 +131,7 @@ def test_trace_numbers_ticks_from_one(small_world) -> None:
     session = Session(build_tree(walker(), REGISTRIES), SimDriver(small_world, "nao"), None,
                       tick_period=0.05, trace=stream)
     session.tick()
-    assert json.loads(stream.getvalue())["tick"] == session.tree.count == 1
+    assert json.loads(stream.getvalue().splitlines()[1])["tick"] == session.tree.count == 1
     session.close()
 
 
