@@ -109,8 +109,7 @@ class LoadedTree:
             written to the blackboard.
         source: the file, or None when built from a dict.
         tree_id: the BehaviorTree ID that was built, for an XML file; None for YAML.
-        origins: ``behaviour.id`` -> where that node is written (every node the file
-            describes; none for nodes a maker adds on its own).
+        origins: ``behaviour.id`` -> where that node is written, for every node built.
     """
 
     name: str
