@@ -4,6 +4,7 @@ The command loop runs over a :class:`TickSource`: a live runner ``Session`` (:cl
 any driver: the simulator or a robot) or a recorded trace (``vtm_bt.replay.ReplaySource``).
 After every tick it prints the tick's poses, the tree with statuses and the blackboard keys
 that changed.
+
 Commands (one per line): ``s``/``step`` (or an empty line) ticks once; ``c [N]``/``continue [N]``
 ticks N times (default: until a breakpoint, arrival or the trace's end); ``b NODE`` breaks after
 a tick in which the node NODE ran, ``b NODE:STATUS`` when it ended in STATUS, ``b STATUS`` when
@@ -31,7 +32,7 @@ from vtm_bt.images import write_image
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.runner import Session
-from vtm_bt.trace import Named, NodeInfo, RunContext
+from vtm_bt.trace import Named, NodeInfo
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.world.loader import load_world
 
@@ -159,8 +160,7 @@ class Debugger:
         indexed = IndexedMap.from_map(load_map(map_file))
         loaded = load_tree(tree, REGISTRIES, embodiment_name, tree_id=tree_id)
         driver = SimDriver(spec, embodiment(loaded.embodiment).robot, seed=seed)
-        context = RunContext(spec, indexed.taught, str(map_file), "sim", seed, spec.start)
-        return cls(Session(loaded, driver, indexed, context=context))
+        return cls(Session(loaded, driver, indexed))
 
     def _hit(self) -> str | None:
         visited = self.source.last.get("statuses", {})
@@ -217,7 +217,7 @@ class Debugger:
         elif verb in ("t", "tree"):
             out.write(self.source.tree() + "\n")
         else:
-            out.write(__doc__.split("\n\n", 1)[1])
+            out.write(__doc__[__doc__.index("Commands"):])
         return True
 
     def _continue(self, limit: int | None, out: IO[str]) -> None:

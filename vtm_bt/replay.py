@@ -1,9 +1,9 @@
 """``vtm-bt replay``: a recorded trace (docs/reports.md) read back as the debugger's tick source.
 
 :func:`read_trace` checks the whole file before anything is shown (one InputError naming the
-file, the line and what was expected) and holds it compactly: per tick its number, time and
-poses, the statuses as one byte per node, and the blackboard changes only when there are any
-(a long run, ~40k ticks, takes a few MB). :class:`ReplaySource` steps through it with the
+file, the line and what was expected) and holds it compactly for long runs (tens of thousands
+of ticks): per tick its number, time and poses, the statuses as one byte per node, and the
+blackboard changes as compact JSON text. :class:`ReplaySource` steps through it with the
 debugger's commands, without a world or a simulator: the blackboard is rebuilt from the
 changes up to the current tick (values summarised as the trace holds them), the tree is drawn
 from the header with each tick's statuses, and camera views are not there.
@@ -51,17 +51,18 @@ class RecordedNode:
         return f"{self.path} (#{self.uid})"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Tick:
     """One tick record, compact: ``statuses`` holds one code of :data:`CODES` per node, in uid
-    order; ``changed`` is None when no key was written."""
+    order; ``changed`` the blackboard changes as compact JSON text, "" when no key was
+    written."""
 
     tick: int
     time: float
     true_pose: tuple[float, float, float] | None
     odometry: tuple[float, float, float]
     statuses: bytes
-    changed: dict[str, Any] | None
+    changed: str
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,7 @@ class Trace:
                 "odometry": list(tick.odometry),
                 "statuses": {node.path: CODES[code] for node, code
                              in zip(self.nodes, tick.statuses, strict=True) if code},
-                "changed": dict(tick.changed or {})}
+                "changed": json.loads(tick.changed) if tick.changed else {}}
 
 
 def read_trace(path: str | Path) -> Trace:
@@ -168,7 +169,7 @@ def _tick(number: int, record: dict[str, Any], index: Mapping[str, int], source:
     try:
         return Tick(int(record["tick"]), float(record["time"]),
                     _pose(truth) if truth is not None else None, _pose(record["odometry"]),
-                    bytes(codes), changed or None)
+                    bytes(codes), json.dumps(changed, separators=(",", ":")) if changed else "")
     except (TypeError, ValueError):
         raise InputError(source, where, "numbers for tick and time, [x, y, heading] for "
                          "odometry and true_pose (or null)") from None
