@@ -135,6 +135,8 @@ def write(tmp_path: Path, lines: list[str]) -> Path:
     (lambda lines: [*lines[:3], lines[3][:-9], *lines[4:]], "line 4", "one JSON object per line"),
     (lambda lines: [*lines[:2], lines[2].replace('"statuses"', '"status"')], "line 3",
      "missing statuses"),
+    (lambda lines: [*lines[:2], lines[0]], "line 3", 'a tick record ("kind": "tick"), got '
+     '"kind": "header"'),  # two traces written into one file
     (lambda lines: [*lines[:2], lines[2].replace('"Navigate"', '"Navigator"')],
      "line 3 (statuses)", "a node of the header"),
     (lambda lines: [*lines[:2], lines[2].replace('"odometry": [', '"odometry": ["x", ')],

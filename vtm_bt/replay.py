@@ -97,16 +97,17 @@ def read_trace(path: str | Path) -> Trace:
     try:
         with open(path, encoding="utf-8") as stream:
             lines = _records(stream, source)
-            header = next(lines, None)
-            if header is None:
+            first = next(lines, None)
+            if first is None:
                 raise InputError(source, None, "a vtm-bt trace (its header on line 1), got an "
                                  "empty file")
-            nodes = _header_nodes(header[1], source)
+            header = first[1]
+            nodes = _header_nodes(header, source)
             index = {node.path: i for i, node in enumerate(nodes)}
             ticks = tuple(_tick(number, record, index, source) for number, record in lines)
     except (OSError, UnicodeDecodeError) as error:
         raise InputError(source, None, f"a readable trace file ({error})") from error
-    return Trace(source, header[1], nodes, ticks)
+    return Trace(source, header, nodes, ticks)
 
 
 def _records(stream: IO[str], source: str) -> Iterator[tuple[int, dict[str, Any]]]:
@@ -152,10 +153,13 @@ def _header_nodes(header: dict[str, Any], source: str) -> tuple[RecordedNode, ..
 def _tick(number: int, record: dict[str, Any], index: Mapping[str, int], source: str) -> Tick:
     """One tick record, checked; ``index``: node path -> its position (uid - 1)."""
     where = f"line {number}"
+    if record.get("kind") != "tick":
+        raise InputError(source, where, 'a tick record ("kind": "tick"), got "kind": '
+                         + json.dumps(record.get("kind")))
     missing = [name for name in TICK_FIELDS if name not in record]
-    if record.get("kind") != "tick" or missing:
-        raise InputError(source, where, f"a tick record ({', '.join(TICK_FIELDS)}; \"kind\": "
-                         f"\"tick\"), missing {', '.join(missing) or 'kind'}")
+    if missing:
+        raise InputError(source, where, f"a tick record with {', '.join(TICK_FIELDS)}, missing "
+                         + ", ".join(missing))
     statuses, changed = record["statuses"], record["changed"]
     if not isinstance(statuses, dict) or not isinstance(changed, dict):
         raise InputError(source, where, "objects for statuses and changed")
