@@ -289,7 +289,7 @@ class _Builder:
     """
 
     def __init__(self, leaves: Leaves, embodiment: str, blackboard: dict[str, Any],
-                 from_file: bool) -> None:
+                 from_file: bool = True) -> None:
         self.leaves = leaves
         self.embodiment = embodiment
         self.blackboard = blackboard
