@@ -113,7 +113,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              start: Pose | None = None, seed: int = 0, max_steps: int | None = None,
              max_time: float = 3600.0,
              report_file: str | Path | None = None, plot_file: str | Path | None = None,
-             trace_file: str | Path | None = None, display: bool = False,
+             trace_file: str | Path | None = None, record_file: str | Path | None = None,
+             display: bool = False,
              driver_options: dict[str, Any] | None = None,
              on_tick: Callable[[Session], None] | None = None,
              leaf_options: Mapping[str, Mapping[str, Any]] | None = None,
@@ -136,6 +137,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         tree_id: the BehaviorTree of an XML file to run (default: its main tree).
         tick_while_running: also end the run when the root returns SUCCESS or FAILURE
             (``Session.run``).
+        record_file: write a Rerun recording of the run there (the ``viz`` extra;
+            docs/recordings.md); closed when the run ends, also when it fails.
     """
     if world_file is None or isinstance(world_file, WorldSpec):
         world = world_file
@@ -161,16 +164,28 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         start = driver.odometry()
     indexed_map = map_file if isinstance(map_file, IndexedMap) else IndexedMap.from_map(taught)
     for option, output in (("--report", report_file), ("--plot", plot_file),
-                           ("--trace", trace_file)):
+                           ("--trace", trace_file), ("--record", record_file)):
         if output:
             check_output(output, option)
+    if record_file:
+        from vtm_bt.recording.sdk import rerun
+
+        rerun("--record")  # without the extra: one line now, not after the run
     if plot_file and Path(plot_file).suffix.lower() not in IMAGE_SUFFIXES:
         raise InputError(plot_file, None, f"a {' or '.join(IMAGE_SUFFIXES)} file for --plot")
     trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
     wall = time.monotonic()
     session: Session | None = None
+    recording = None
     try:
         session = Session(loaded, driver, indexed_map, trace=trace)
+        if record_file:
+            from vtm_bt.recording.live import LiveRecorder, run_header
+
+            header = run_header(session, world, taught, map_file if isinstance(
+                map_file, str | Path) else None, seed, start)
+            recording = LiveRecorder(record_file, session, header, world, taught)
+            session.observers.append(recording)
         if display:
             session.tree.add_post_tick_handler(_display_tick)
         if on_tick:
@@ -186,6 +201,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         if leaf_options:
             report["leaf_options"] = {leaf: dict(v) for leaf, v in leaf_options.items()}
     finally:
+        if recording is not None:
+            recording.close()
         trace_error = session.recorder.write_error if session is not None else None
         if trace:
             try:

@@ -14,6 +14,7 @@ tree released).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import IO, Any
 
@@ -70,6 +71,7 @@ class Session:
         self.tick_period = tick_period
         self.tree = py_trees.trees.BehaviourTree(loaded.root)
         self.recorder = TraceRecorder(self.tree, driver, trace)
+        self.observers: list[Callable[[Session], None]] = []  # after the trace, every tick
         self.tree.setup(driver=driver, actuators=self.actuators, indexed_map=indexed_map)
         self.closed = False
 
@@ -86,6 +88,8 @@ class Session:
         """Tick the tree once, then let one tick period pass."""
         started = time.monotonic()
         self.tree.tick(post_tick_handler=self.recorder)
+        for observe in self.observers:  # they see the trace's record of this tick
+            observe(self)
         if isinstance(self.driver, Clocked):
             self.driver.advance(self.tick_period)
         else:
