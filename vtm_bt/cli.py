@@ -104,6 +104,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     from vtm_bt.report import result_line
 
     world, driver = args.world, None
+    if args.record:  # without the viz extra: one line before a robot is connected
+        from vtm_bt.recording.sdk import rerun
+
+        rerun("--record")
     if args.driver and args.driver.startswith("sim:"):
         world = args.driver[len("sim:"):]
     elif args.driver:
@@ -126,7 +130,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                           start=parse_pose(args.start, "--start") if args.start else None,
                           seed=args.seed, max_steps=args.max_steps, max_time=args.max_time,
                           report_file=args.report,
-                          plot_file=args.plot, trace_file=args.trace, display=args.display,
+                          plot_file=args.plot, trace_file=args.trace,
+                          record_file=args.record, display=args.display,
                           tree_id=args.tree_id, tick_while_running=args.tick_while_running)
     except OutputError as error:  # the run is done: its result line first, then the error
         print(result_line(error.result), flush=True)
@@ -348,6 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", metavar="FILE",
                    help="draw the run over the world's top view (PNG; needs --world)")
     r.add_argument("--trace", metavar="FILE", help="write one JSON record per tick (JSON lines)")
+    r.add_argument("--record", metavar="FILE", help="write a Rerun recording of the run (.rrd; "
+                   "the viz extra; open it with `rerun FILE`, docs/recordings.md)")
     r.add_argument("--display", action="store_true", help="print the tree after every tick")
     r.add_argument("--camera", action="append", metavar="SOURCE",
                    help="a Pioneer camera as an OpenCV capture source (device index, file or "

@@ -100,6 +100,12 @@ def _experiment_options() -> argparse.ArgumentParser:
     e.add_argument("--workers", type=positive_int, help="processes of --executor processes "
                    "(default: one per core)")
     e.add_argument("--cache", help="taught-map cache folder (default ~/.cache/vtm-bt)")
+    e.add_argument("--record-dir", metavar="DIR", help="navigation and studies: a Rerun "
+                   "recording of every run in DIR (the viz extra; run003-seed2.rrd, named in "
+                   "the runs table's recording column); workers write them, so a Dask "
+                   "cluster's workers need DIR too")
+    e.add_argument("--record-failures", action="store_true",
+                   help="with --record-dir: keep only the recordings of the runs that failed")
     e.add_argument("--json", help="write the result here")
     e.add_argument("--plot", help="write the figure here (.png, .svg or .pdf by the "
                    "extension); `experiment replot` redraws it from --json later")
@@ -138,6 +144,25 @@ def parse_baselines(text: str) -> tuple[str, ...]:
                          f"{', '.join(BASELINES)}, got {text!r}") from None
 
 
+def check_record_options(args: argparse.Namespace) -> None:
+    """Refuse, before any run, recording options an experiment cannot honour: recordings
+    without rerun-sdk, for experiments without tree runs, into a folder that cannot be made or
+    written, or --record-failures without --record-dir."""
+    from vtm_bt.errors import InputError
+
+    if args.record_failures and not args.record_dir:
+        raise InputError("--record-failures", None, "--record-dir DIR as well")
+    if not args.record_dir:
+        return
+    if args.name in ("path-formation", "location-estimation"):
+        raise InputError("--record-dir", None, "navigation or a study (experiments 1 and 2 "
+                         "run no tree)")
+    from vtm_bt.recording.sdk import rerun
+
+    rerun("--record-dir")
+    check_output(Path(args.record_dir) / "run001-seed0.rrd", "--record-dir", make_folder=True)
+
+
 def run_experiment(args: argparse.Namespace, pool: Pool) -> tuple[dict[str, Any], Any, Any]:
     """(result, table function, plot function) of the experiment the arguments name, its runs
     in ``pool``."""
@@ -163,7 +188,8 @@ def run_experiment(args: argparse.Namespace, pool: Pool) -> tuple[dict[str, Any]
     steps = args.max_steps or (3 if quick else None)
     runs = args.runs or (2 if quick else 20)
     nav = {"world": world or "lounge", "path": path, "tree": args.tree, "max_steps": steps,
-           "runs": runs, "baselines": parse_baselines(args.baselines), **common}
+           "runs": runs, "baselines": parse_baselines(args.baselines),
+           "record_dir": args.record_dir, "record_failures": args.record_failures, **common}
     if args.name == "navigation":
         from vtm_bt.experiments import navigation as m
 
@@ -246,6 +272,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         raise InputError("--workers", None, "only with --executor processes (local runs in "
                          "this process, a Dask cluster has its own workers)")
     figure = None
+    check_record_options(args)
     if args.json:  # a bad path fails now, not after the runs
         check_output(args.json, "--json", make_folder=True)
     if args.plot:

@@ -92,6 +92,8 @@ class RunJob:
         kidnap_after: teleport the robot once after this many steps (0: never).
         kidnap_radius: ... to a random free point within this distance of the route, metres.
         baseline: a name from ``BASELINES`` ("": the thesis' method).
+        record: the Rerun recording the worker writes of the run ("": none).
+        record_failures: keep ``record`` only when the run failed.
     """
 
     run: int
@@ -104,6 +106,17 @@ class RunJob:
     kidnap_after: int = 0
     kidnap_radius: float = 0.5
     baseline: str = ""
+    record: str = ""
+    record_failures: bool = False
+
+
+def recording_file(folder: str | Path | None, run: int, seed: int, *parts: str) -> str:
+    """The recording of run ``run`` in ``folder``: ``run003-seed2[-PART...].rrd`` (parts: a
+    study's value, a baseline); "" without a folder. Absolute: the workers write it."""
+    if not folder:
+        return ""
+    name = "-".join([f"run{run:03d}", f"seed{seed}", *(p for p in parts if p)])
+    return str(Path(folder).resolve() / f"{name}.rrd")
 
 
 def kidnap_pose(world: WorldSpec, path: PathSpec, rng: np.random.Generator, radius: float,
@@ -150,8 +163,8 @@ class Kidnapper:
 
 
 def navigation_run(job: RunJob, payload: Payload) -> dict[str, Any]:
-    """One run: the run_tree report plus "run", "baseline" and, when kidnapped,
-    "kidnapped_to"; its "tree" and "map" are the client's files."""
+    """One run: the run_tree report plus "run", "baseline", "recording" (the file, or None)
+    and, when kidnapped, "kidnapped_to"; its "tree" and "map" are the client's files."""
     unpacked = unpack(payload)
     world = unpacked.world(job.world)
     taught = unpacked.index.taught
@@ -163,8 +176,14 @@ def navigation_run(job: RunJob, payload: Payload) -> dict[str, Any]:
     report = run_tree(unpacked.tree, world, unpacked.index, embodiment_name=job.embodiment,
                       start=job.start, seed=job.seed, max_steps=job.max_steps,
                       driver_options=dict(job.driver_options) or None, on_tick=kidnapper,
-                      leaf_options=BASELINES[job.baseline] if job.baseline else None)
-    report.update(run=job.run, baseline=job.baseline, tree=payload.tree, map=payload.map_file)
+                      leaf_options=BASELINES[job.baseline] if job.baseline else None,
+                      record_file=job.record or None)
+    recording: str | None = job.record or None
+    if recording and job.record_failures and report["reached"]:
+        Path(recording).unlink(missing_ok=True)
+        recording = None
+    report.update(run=job.run, baseline=job.baseline, tree=payload.tree, map=payload.map_file,
+                  recording=recording)
     if kidnapper is not None:
         report["kidnapped_to"] = kidnapper.to.to_file() if kidnapper.to else None
         if kidnapper.to is None and report["reached"]:
@@ -245,6 +264,7 @@ def run_detail(report: dict[str, Any], spacing: float, threshold: int | None) ->
             "wall_seconds": report["wall_time_s"], "failure": report["failure"],
             "start_pose": report["start_pose"], "final_pose": report["final_pose"],
             "distance_to_target_m": report["distance_to_target"],
+            "recording": report.get("recording"),
             **({"kidnapped_to": report["kidnapped_to"]} if "kidnapped_to" in report else {})}
 
 
@@ -266,11 +286,14 @@ def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 
                tree: str | None = None, max_steps: int | None = None,
                baselines: tuple[str, ...] = (), cache: str | None = None,
                workers: int | None = None, quiet: bool = False,
-               executor: str | Pool = "processes") -> dict[str, Any]:
+               executor: str | Pool = "processes", record_dir: str | None = None,
+               record_failures: bool = False) -> dict[str, Any]:
     """Experiment 3: ``runs`` runs from random starts (run r has seed ``seed + r``).
 
     Args:
         baselines: names from ``BASELINES``, each run on the same starts and seeds.
+        record_dir: a Rerun recording per run in this folder (``recording_file``);
+            ``record_failures``: only the failed runs keep theirs.
         executor, workers: where the runs go (``parallel.open_pool``).
 
     Returns:
@@ -286,7 +309,8 @@ def navigation(world: str = "lounge", embodiment_name: str = "nao", runs: int = 
     methods = ("", *baselines)
     threshold = min_matches(setup.tree, embodiment_name)  # a bad tree fails before the runs
     jobs = [RunJob(r + 1, setup.world, embodiment_name, starts[r], seed + r, setup.max_steps,
-                   baseline=b)
+                   baseline=b, record=recording_file(record_dir, r + 1, seed + r, b),
+                   record_failures=record_failures)
             for b in methods for r in range(runs)]
     reports = run_jobs(navigation_run, jobs, workers, f"navigation {setup.world.name}", quiet,
                        executor=executor, shared=setup.payload)

@@ -4,7 +4,8 @@ The columns a notebook needs to pick runs (``pandas.read_csv``): the method ("vt
 baseline's name), the study value (empty for navigation), the run number and its seed (the
 result's seed + run - 1, as the experiments seed them), success, steps, simulated minutes and
 wall seconds, the start and final poses (x, y in metres, heading in degrees), the distance to
-the target centre (m) and the failure reason.
+the target centre (m), the failure reason and the run's Rerun recording (the .rrd file, empty
+when none was kept: ``--record-dir``, ``--record-failures``).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ RUN_EXPERIMENTS = ("navigation", "occlusion", "lighting", "moving-obstacles", "k
 
 COLUMNS = ("method", "value", "run", "seed", "success", "steps", "sim_minutes", "wall_seconds",
            "start_x", "start_y", "start_deg", "final_x", "final_y", "final_deg",
-           "distance_to_target_m", "failure")
+           "distance_to_target_m", "failure", "recording")
 
 
 def _groups(result: dict[str, Any]) -> Iterator[tuple[str, str, list[dict[str, Any]]]]:
@@ -52,7 +53,7 @@ def runs_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
                 "start_x": start[0], "start_y": start[1], "start_deg": start[2],
                 "final_x": final[0], "final_y": final[1], "final_deg": final[2],
                 "distance_to_target_m": run.get("distance_to_target_m"),
-                "failure": run.get("failure") or ""})
+                "failure": run.get("failure") or "", "recording": run.get("recording") or ""})
     return rows
 
 

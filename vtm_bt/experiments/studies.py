@@ -31,6 +31,7 @@ from vtm_bt.experiments.navigation import (
     min_matches,
     navigation_run,
     prepare,
+    recording_file,
     run_detail,
 )
 from vtm_bt.experiments.parallel import Pool, run_jobs
@@ -136,7 +137,8 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
           features: str = "orb", tree: str | None = None, max_steps: int | None = None,
           mode: str = "remove", baselines: tuple[str, ...] = (), cache: str | None = None,
           workers: int | None = None, quiet: bool = False,
-          executor: str | Pool = "processes") -> dict[str, Any]:
+          executor: str | Pool = "processes", record_dir: str | None = None,
+          record_failures: bool = False) -> dict[str, Any]:
     """Run one study: ``runs`` runs per value, the convergence rate per value.
 
     Args:
@@ -145,6 +147,8 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
         mode: occlusion only, "remove" or "move".
         baselines: names from ``navigation.BASELINES``, each run on the same worlds and seeds.
         executor, workers: where the runs go (``parallel.open_pool``).
+        record_dir, record_failures: recordings of the runs, as ``navigation.navigation``'s
+            (their names carry the study's value: ``run001-seed0-lighting0.6.rrd``).
 
     Returns:
         {"experiment", "study", "x", "values", "rates", "ci_low", "ci_high", "successes",
@@ -166,7 +170,9 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
         for value in values:
             for r in range(runs):
                 job = RunJob(r + 1, setup.world, embodiment_name, starts[r], seed + r,
-                             setup.max_steps, baseline=method)
+                             setup.max_steps, baseline=method, record=recording_file(
+                                 record_dir, r + 1, seed + r, f"{name}{value:g}", method),
+                             record_failures=record_failures)
                 jobs.append(_vary(name, job, setup.world, setup.path, value, mode))
     reports = run_jobs(navigation_run, jobs, workers, f"{name} {setup.world.name}", quiet,
                        executor=executor, shared=setup.payload)

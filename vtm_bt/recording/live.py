@@ -144,7 +144,8 @@ class LiveRecorder:
             found = [d for d in detections if d.camera == frame.camera and d.time == frame.time]
             where = ent.camera(frame.camera, "detections")
             if not found:
-                log(where, rr.Clear(recursive=True))
+                log(where, rr.Clear(recursive=False))
+                log(f"{where}/keypoints", rr.Clear(recursive=False))
                 continue
             colors = [ent.model_color(d.model) for d in found]
             log(where, rr.Boxes2D(array=[d.box for d in found], array_format=rr.Box2DFormat.XYXY,
