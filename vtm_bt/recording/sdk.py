@@ -1,15 +1,12 @@
 """The rerun SDK, imported only when a recording is asked for, and a private stream onto a file.
 
-Analytics: the SDK writing a file sends nothing; the viewer and the ``rerun`` command line
-follow the machine's analytics setting (``rerun analytics disable``, stored in
-``$XDG_CONFIG_HOME/rerun/analytics.json``). ``viewer_environment`` gives an environment in
-which they run with analytics off without touching that setting.
+Analytics: the SDK writing a file (no viewer spawned, no network sink) sends and queues
+nothing; the viewer and the ``rerun`` command line follow the machine's setting (``rerun
+analytics disable``, kept in ``$XDG_CONFIG_HOME/rerun/analytics.json``; docs/recordings.md).
 """
 
 from __future__ import annotations
 
-import json
-import os
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -56,13 +53,3 @@ def close_stream(stream: Any) -> None:
     stream.flush()
     stream.disconnect()
 
-
-def viewer_environment(folder: str | Path) -> dict[str, str]:
-    """``os.environ`` with rerun's analytics off for a viewer or ``rerun rrd`` started in it:
-    a configuration saying so, written under ``folder`` and named by ``XDG_CONFIG_HOME``
-    (pending events go to ``XDG_DATA_HOME``, below ``folder`` too)."""
-    config = Path(folder) / "config" / "rerun"
-    config.mkdir(parents=True, exist_ok=True)
-    (config / "analytics.json").write_text(json.dumps({"analytics_enabled": False}))
-    return {**os.environ, "XDG_CONFIG_HOME": str(config.parent),
-            "XDG_DATA_HOME": str(Path(folder) / "data")}

@@ -16,9 +16,11 @@ from typing import Any
 import numpy as np
 
 from vtm_bt import keys
+from vtm_bt.embodiment.profiles import EMBODIMENTS
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.recording import entities as ent
 from vtm_bt.recording.columns import ColumnBuffer
+from vtm_bt.recording.layout import blueprint
 from vtm_bt.recording.scene import log_scene, obstacle_outline
 from vtm_bt.recording.sdk import close_stream, open_stream, rerun
 from vtm_bt.world.spec import Obstacle, WorldSpec
@@ -61,6 +63,9 @@ class RunWriter:
     def _static(self, header: dict[str, Any], world: WorldSpec | None,
                 taught: TaughtMap | None) -> None:
         rr, log = self.rr, self.stream.log
+        emb = EMBODIMENTS.get(header["tree"].get("embodiment"))
+        self.stream.send_blueprint(blueprint(rr, [m.name for m in emb.robot.cameras]
+                                             if emb is not None else []))
         log("run", rr.TextDocument("```json\n" + json.dumps(header, indent=1) + "\n```",
                                    media_type="text/markdown"), static=True)
         for n in header["tree"]["nodes"]:
