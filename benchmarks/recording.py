@@ -9,10 +9,12 @@ with ``--record`` (``run_tree(record_file=...)``), alternated so that a change i
 machine's load hits both. rerun is imported once before the timing (it costs a first
 recording about 0.7 s, measured apart as ``rerun_import_s``). Each time is the wall time of
 the whole ``run_tree`` call, the recording's closing included; the ratio is the median with
-over the median without. The size is the .rrd's megabytes per simulated minute of the run.
-The runs with and without a recording must end the same (the recording only observes).
+over the median without (the fastest of each is kept too: on a shared machine the load of
+others' work moves single runs by a factor of two). The size is the .rrd's megabytes per
+simulated minute of the run. The runs with and without a recording must end the same (the
+recording only observes).
 
-Writes {"config", "results": {"without", "with": {"seconds", "median_s"}, "ratio",
+Writes {"config", "results": {"without", "with": {"seconds", "median_s", "min_s"}, "ratio",
 "rerun_import_s", "rrd_mb", "sim_minutes", "ticks", "images", "mb_per_sim_minute",
 "identical_runs"}} (default benchmarks/results/recording.json) and prints a summary.
 """
@@ -94,7 +96,8 @@ def main(argv: list[str] | None = None) -> int:
                    "vtm_bt": vtm_bt.__version__, "rerun_sdk": rerun.__version__,
                    "python": platform.python_version(), "cpus": os.cpu_count()},
         "results": {**{way: {"seconds": [round(t, 2) for t in times[way]],
-                             "median_s": round(medians[way], 2)} for way in times},
+                             "median_s": round(medians[way], 2),
+                             "min_s": round(min(times[way]), 2)} for way in times},
                     "ratio": round(medians["with"] / medians["without"], 3),
                     "rerun_import_s": round(import_s, 2),
                     "rrd_mb": round(size_mb, 2), "sim_minutes": round(minutes, 2),

@@ -53,6 +53,11 @@ class Session:
         indexed_map: the taught map with its indexes (None for trees without visual leaves).
         tick_period: seconds between ticks (simulated for a Clocked driver).
         trace: a text stream for one JSON record per tick, or None.
+
+    Attributes:
+        observers: called with the session after every tick, after the trace recorder (its
+            ``recorder.last`` is this tick's record) and before the clock advances (a Rerun
+            recording, ``vtm_bt.recording.live``).
     """
 
     def __init__(self, loaded: LoadedTree, driver: Driver, indexed_map: IndexedMap | None,
@@ -71,7 +76,7 @@ class Session:
         self.tick_period = tick_period
         self.tree = py_trees.trees.BehaviourTree(loaded.root)
         self.recorder = TraceRecorder(self.tree, driver, trace)
-        self.observers: list[Callable[[Session], None]] = []  # after the trace, every tick
+        self.observers: list[Callable[[Session], None]] = []
         self.tree.setup(driver=driver, actuators=self.actuators, indexed_map=indexed_map)
         self.closed = False
 
@@ -88,7 +93,7 @@ class Session:
         """Tick the tree once, then let one tick period pass."""
         started = time.monotonic()
         self.tree.tick(post_tick_handler=self.recorder)
-        for observe in self.observers:  # they see the trace's record of this tick
+        for observe in self.observers:
             observe(self)
         if isinstance(self.driver, Clocked):
             self.driver.advance(self.tick_period)
