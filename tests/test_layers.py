@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 FRONT = {"vtm_bt.runner", "vtm_bt.trace", "vtm_bt.report", "vtm_bt.teaching", "vtm_bt.jobs",
          "vtm_bt.drawing", "vtm_bt.debugger", "vtm_bt.testing", "vtm_bt.serve",
-         "vtm_bt.experiments", "vtm_bt.cli", "vtm_bt.progress", "vtm_bt.images"}
+         "vtm_bt.experiments", "vtm_bt.cli", "vtm_bt.progress", "vtm_bt.images",
+         "vtm_bt.recording"}
 LAYERS: list[set[str]] = [
     {"vtm_bt", "vtm_bt.errors", "vtm_bt.geometry", "vtm_bt.keys", "vtm_bt.robots",
      "vtm_bt.yaml_source", "vtm_bt.shipped", "vtm_bt.outputs"},
