@@ -5,6 +5,8 @@ inside a leaf.
   recording stream onto a file;
 - ``entities``: the entity paths, the node-status levels and the colours;
 - ``scene``: the top view's static scene (walls, landmarks, path, field, target);
+- ``layout``: the viewer's default layout (a blueprint sent with the recording);
+- ``columns``: the per-tick rows (statuses, blackboard writes), sent column-wise;
 - ``writer``: ``RunWriter``, what the trace holds (statuses, blackboard changes, poses,
   trajectories, estimates, corrections) on the "tick" and "robot_time" timelines;
 - ``live``: ``LiveRecorder``, the observer of a running session, which adds what only the
