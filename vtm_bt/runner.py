@@ -14,6 +14,7 @@ anything but RUNNING; the robot is stopped in every case and the session closed
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import IO, Any
 
@@ -53,6 +54,12 @@ class Session:
         tick_period: seconds between ticks (simulated for a Clocked driver).
         trace: a text stream for the trace's header and then one JSON record per tick, or None.
         context: the run's world, map, driver, seed and start, for the trace's header.
+
+    Attributes:
+        header: the trace's header record (the tree's nodes with their origins, the context).
+        observers: called with the session after every tick, after the trace recorder (its
+            ``recorder.last`` is this tick's record) and before the clock advances (a Rerun
+            recording, ``vtm_bt.recording.live``).
     """
 
     def __init__(self, loaded: LoadedTree, driver: Driver, indexed_map: IndexedMap | None,
@@ -72,9 +79,10 @@ class Session:
         self.tick_period = tick_period
         self.tree = py_trees.trees.BehaviourTree(loaded.root)
         self.recorder = TraceRecorder(self.tree, driver, trace)
+        self.observers: list[Callable[[Session], None]] = []
+        self.header = trace_header(self.nodes, loaded, context or RunContext(), tick_period)
         if trace is not None:
-            self.recorder.write(trace_header(self.nodes, loaded, context or RunContext(),
-                                             tick_period))
+            self.recorder.write(self.header)
         self.tree.setup(driver=driver, actuators=self.actuators, indexed_map=indexed_map)
         self.closed = False
 
@@ -91,6 +99,8 @@ class Session:
         """Tick the tree once, then let one tick period pass."""
         started = time.monotonic()
         self.tree.tick(post_tick_handler=self.recorder)
+        for observe in self.observers:
+            observe(self)
         if isinstance(self.driver, Clocked):
             self.driver.advance(self.tick_period)
         else:
