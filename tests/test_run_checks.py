@@ -1,5 +1,6 @@
 """What `run` refuses before it starts (a map of another world or embodiment, a start the robot
-cannot stand on, an ARCOS robot without cameras), and the --max-time budget."""
+cannot stand on, an ARCOS robot without cameras, a bad file before a robot is woken), and the
+--max-time budget."""
 
 from __future__ import annotations
 
@@ -47,9 +48,27 @@ def test_max_time_ends_a_run_on_the_robots_clock(small_world, small_map):
     assert 5.0 < report["sim_time_s"] < 6.0
 
 
-def test_an_arcos_robot_without_cameras_is_refused_before_connecting(capsys, small_map_file):
+def test_an_arcos_robot_without_cameras_is_refused_before_connecting(capsys, tmp_path,
+                                                                     small_map):
+    pioneer_map = tmp_path / "pioneer.vtm"
+    save_map(dataclasses.replace(small_map, embodiment="pioneer"), pioneer_map)
     code = main(["run", "pioneer_navigate", "--driver", "arcos://127.0.0.1:1", "--map",
-                 str(small_map_file)])
+                 str(pioneer_map)])
     err = capsys.readouterr().err
     assert code == 2 and err.startswith("vtm-bt: error: --camera: one --camera per camera of "
                                         "the pioneer (left, right)")
+
+
+@pytest.mark.parametrize("driver", ["naoqi://127.0.0.1:9", "arcos://127.0.0.1:9"])
+def test_a_bad_map_or_output_is_refused_before_the_robot_is_woken(capsys, tmp_path, monkeypatch,
+                                                                  driver: str):
+    """The robot is connected (and a Nao stood up) only for a run that can start."""
+    import vtm_bt.drivers.connect
+
+    opened: list[str] = []
+    monkeypatch.setattr(vtm_bt.drivers.connect, "open_driver",
+                        lambda url, robot, cameras: opened.append(url))
+    missing = tmp_path / "missing.vtm"
+    code = main(["run", "nao_navigate", "--driver", driver, "--map", str(missing)])
+    assert code == 2 and capsys.readouterr().err.startswith(f"vtm-bt: error: {missing}")
+    assert opened == []

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from vtm_bt import __version__, shipped
+from vtm_bt.drivers.base import Driver
 from vtm_bt.errors import InputError, VtmError
 from vtm_bt.experiments.cli import add_experiment_parser
 from vtm_bt.geometry import Pose
@@ -25,6 +26,7 @@ from vtm_bt.images import write_image
 from vtm_bt.jobs import lookup, positive_float, positive_int, run_tree, seed_argument, teach_map
 from vtm_bt.outputs import OutputError, check_output, write_or_keep, write_text_or_keep
 from vtm_bt.protocols.pioneer_models import DEFAULT_MODEL, MODELS
+from vtm_bt.robots import RobotSpec
 
 
 def parse_floats(text: str, n: tuple[int, ...], what: str, option: str) -> list[float]:
@@ -103,29 +105,23 @@ def cmd_teach(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from vtm_bt.report import result_line
 
-    world, driver = args.world, None
-    if args.record:  # without the viz extra: one line before a robot is connected
-        from vtm_bt.recording.sdk import rerun
-
-        rerun("--record")
+    world, connect = args.world, None
     if args.driver and args.driver.startswith("sim:"):
         world = args.driver[len("sim:"):]
     elif args.driver:
         from vtm_bt.drivers.connect import open_driver
-        from vtm_bt.embodiment.profiles import embodiment
-        from vtm_bt.trees.loader import read_embodiment
 
-        name = args.embodiment or read_embodiment(args.tree)
-        robot = lookup(embodiment, name, "--embodiment").robot
-        if args.driver.startswith("arcos://") and robot.cameras and not args.camera:
-            raise InputError("--camera", None, f"one --camera per camera of the {robot.name} "
-                             f"({', '.join(m.name for m in robot.cameras)}) for an arcos:// "
-                             "driver")
-        driver = open_driver(args.driver, robot, args.camera or [])
-        if getattr(driver, "description", None):
-            print(driver.description, file=sys.stderr)
+        def connect(robot: RobotSpec) -> Driver:
+            if args.driver.startswith("arcos://") and robot.cameras and not args.camera:
+                raise InputError("--camera", None, f"one --camera per camera of the "
+                                 f"{robot.name} ({', '.join(m.name for m in robot.cameras)}) "
+                                 "for an arcos:// driver")
+            driver = open_driver(args.driver, robot, args.camera or [])
+            if getattr(driver, "description", None):
+                print(driver.description, file=sys.stderr)
+            return driver
     try:
-        report = run_tree(args.tree, world, args.map, driver=driver,
+        report = run_tree(args.tree, world, args.map, connect=connect,
                           embodiment_name=args.embodiment,
                           start=parse_pose(args.start, "--start") if args.start else None,
                           seed=args.seed, max_steps=args.max_steps, max_time=args.max_time,

@@ -30,6 +30,7 @@ from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.outputs import OutputError, check_output, write_or_keep, write_text_or_keep
 from vtm_bt.progress import Progress
 from vtm_bt.report import build_report, route_length
+from vtm_bt.robots import RobotSpec
 from vtm_bt.runner import Session
 from vtm_bt.teaching import route_poses, teach
 from vtm_bt.trace import RunContext
@@ -120,7 +121,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              on_tick: Callable[[Session], None] | None = None,
              leaf_options: Mapping[str, Mapping[str, Any]] | None = None,
              tree_id: str | None = None, tick_while_running: bool = False,
-             driver_url: str | None = None) -> dict[str, Any]:
+             driver_url: str | None = None,
+             connect: Callable[[RobotSpec], Driver] | None = None) -> dict[str, Any]:
     """Run a tree file against a simulated world with a taught map; returns the report.
 
     Args:
@@ -129,6 +131,9 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         map_file: a map file, a loaded map, or one already indexed (experiments reuse it
             run after run).
         driver: a robot driver (NAOqi, ARCOS); None runs the simulator on ``world_file``.
+        connect: opens the robot driver for the tree's robot, called once the tree, the map,
+            the world and the outputs were checked (a robot is woken only for a run that can
+            start); instead of ``driver``.
         max_steps: visual steps before giving up; None: three times the steps of the route.
         max_time: seconds on the driver's clock (simulated seconds) before giving up.
         driver_options: extra SimDriver arguments (``lighting``, ``camera_noise``).
@@ -156,6 +161,18 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
     _check_map_fits(taught, map_file, world, emb.name)
     path = lookup(world.path, taught.path, "map path") if world is not None else None
+    for option, output in (("--report", report_file), ("--plot", plot_file),
+                           ("--trace", trace_file), ("--record", record_file)):
+        if output:
+            check_output(output, option)
+    if record_file:
+        from vtm_bt.recording.sdk import rerun
+
+        rerun("--record")  # without the extra: one line now, not after the run
+    if plot_file and Path(plot_file).suffix.lower() not in IMAGE_SUFFIXES:
+        raise InputError(plot_file, None, f"a {' or '.join(IMAGE_SUFFIXES)} file for --plot")
+    if connect is not None:  # every file read and checked: only now is the robot woken
+        driver = connect(emb.robot)
     driver_name = driver_url if driver is not None else "sim"
     if driver is None:
         if world is None:
@@ -167,16 +184,6 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     else:
         start = driver.odometry()
     indexed_map = map_file if isinstance(map_file, IndexedMap) else IndexedMap.from_map(taught)
-    for option, output in (("--report", report_file), ("--plot", plot_file),
-                           ("--trace", trace_file), ("--record", record_file)):
-        if output:
-            check_output(output, option)
-    if record_file:
-        from vtm_bt.recording.sdk import rerun
-
-        rerun("--record")  # without the extra: one line now, not after the run
-    if plot_file and Path(plot_file).suffix.lower() not in IMAGE_SUFFIXES:
-        raise InputError(plot_file, None, f"a {' or '.join(IMAGE_SUFFIXES)} file for --plot")
     trace = open(trace_file, "w") if trace_file else None  # noqa: SIM115 - closed below
     wall = time.monotonic()
     session: Session | None = None

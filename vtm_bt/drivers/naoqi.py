@@ -60,14 +60,10 @@ from vtm_bt.protocols.naoqi import (
     NAOQI_PORT,
     SONAR_KEYS,
     TOP_CAMERA,
+    qi,
 )
 from vtm_bt.robots import NAO, RobotSpec
 from vtm_bt.vision.model import Frame
-
-try:
-    import qi
-except ImportError:  # pragma: no cover - depends on the optional extra
-    qi = None
 
 log = logging.getLogger(__name__)
 

@@ -18,6 +18,9 @@ Units and conventions:
   ``K_RGB_COLORSPACE`` and ``K_BGR_COLORSPACE`` (three bytes a pixel): ALVideoDevice colour
   space indices.
 - ``POSTURES``: the standard ALRobotPosture posture names.
+- ``qi``: libqi-python (the ``naoqi`` extra) or None, its own log turned down to errors: its
+  warnings (a session made without a ``qi.Application``) would otherwise print around vtm-bt's
+  one-line errors, which already carry what went wrong.
 
 An ALVideoDevice.getImageRemote reply is [width (px), height (px), layers (bytes a pixel),
 colour space, time seconds, time microseconds, pixel buffer (rows top first), camera index,
@@ -25,6 +28,13 @@ left, top, right, bottom angles of the field of view (radians)].
 """
 
 from __future__ import annotations
+
+try:
+    import qi
+
+    qi.logging.setLevel(qi.logging.ERROR)
+except ImportError:  # pragma: no cover - depends on the optional extra
+    qi = None
 
 NAOQI_PORT = 9559
 

@@ -39,14 +39,10 @@ from vtm_bt.protocols.naoqi import (
     POSTURES,
     RESOLUTIONS,
     SONAR_KEYS,
+    qi,
 )
 from vtm_bt.robots import NAO
 from vtm_bt.world.spec import WorldSpec
-
-try:
-    import qi
-except ImportError:  # pragma: no cover - depends on the optional extra
-    qi = None
 
 PERIOD = 0.01  # wall seconds between two advances of the simulator
 COLOR_SPACES = (K_YUV_COLORSPACE, K_RGB_COLORSPACE, K_BGR_COLORSPACE)  # luma only, RGB, BGR
