@@ -266,8 +266,8 @@ def test_a_control_character_is_refused_with_file_and_line(character: str,
 
 
 @pytest.mark.parametrize(("size", "expected"), [
-    ("[1e6, 1e6]", "(world.size[0]): a number (got '1e6'; YAML reads it as text, write "
-                   "1.0e+6)"),
+    ("[1e6, 1e6]", "(world.size[0]): a size of at most 100 m (got 1e+06)"),
+    ("[1_000, 4]", "(world.size[0]): a number (got '1_000')"),
     ("[1.0e+6, 4]", "(world.size[0]): a size of at most 100 m (got 1e+06)"),
     ("[6, 1.0e+308]", "(world.size[1]): a size of at most 100 m (got 1e+308)"),
     ("[0, 4]", "(world.size[0]): a positive size in metres (got 0)"),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import datetime
+import math
 import time
 
 import pytest
@@ -20,7 +20,7 @@ walls:
     points:
       - [0, 1]
       - [1, 1]
-flags: {lit: yes, unset: ~, day: 2024-05-01, quoted: '1.5'}
+flags: {lit: true, unset: ~, day: 2024-05-01, quoted: '1.5'}
 """
 
 #: Nine levels of nine aliases each: 9**9 strings if expanded, about 340 bytes as text.
@@ -49,16 +49,32 @@ def test_keys_and_items_remember_their_lines() -> None:
     assert value_line({"a": 1}, "a") is None
 
 
-def test_scalars_are_converted_like_safe_load() -> None:
+def test_scalars_are_converted_by_the_core_schema() -> None:
     doc = load(TEXT, "t.yaml")
     assert doc == {"name": "demo", "size": [6.0, 4],
                    "walls": [{"points": [[0, 0], [1, 0]]}, {"points": [[0, 1], [1, 1]]}],
-                   "flags": {"lit": True, "unset": None, "day": datetime.date(2024, 5, 1),
+                   "flags": {"lit": True, "unset": None, "day": "2024-05-01",
                              "quoted": "1.5"}}
     assert isinstance(doc["size"][1], int)
     assert load("", "t.yaml") is None
     assert load("# only a comment\n", "t.yaml") is None
     assert load("42\n", "t.yaml") == 42
+
+
+@pytest.mark.parametrize(("text", "value"), [
+    # YAML 1.1 (PyYAML's safe_load) read these as 8, 90, True, True, 1000 and the string "1e-3"
+    ("010", 10), ("1:30", "1:30"), ("yes", "yes"), ("on", "on"), ("1_000", "1_000"),
+    ("1e-3", 0.001), ("-2.5E+2", -250.0), (".5", 0.5), ("5.", 5.0),
+    ("0o17", 15), ("0x1F", 31), ("0b11", "0b11"), ("-7", -7), ("+7", 7),
+    ("true", True), ("FALSE", False), ("~", None), ("Null", None),
+    (".inf", math.inf), ("-.Inf", -math.inf), ("'010'", "010")])
+def test_plain_scalars_follow_yaml_1_2_not_1_1(text: str, value: object) -> None:
+    got = load(f"a: {text}\n", "t.yaml")["a"]
+    assert got == value and type(got) is type(value)
+
+
+def test_nan_reads_as_nan_for_the_range_checks_to_refuse() -> None:
+    assert math.isnan(load("a: .nan\n", "t.yaml")["a"])
 
 
 def test_syntax_error_names_its_line() -> None:

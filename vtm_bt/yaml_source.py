@@ -3,8 +3,10 @@
 Both YAML readers of vtm-bt (world files, tree files) start here, so they report places the
 same way. :func:`load` composes the text with PyYAML's safe loader and turns it into
 :class:`LocatedDict` / :class:`LocatedList` containers (a ``dict`` and a ``list`` that know their
-own line and the line of each key or item) holding scalars built by PyYAML's safe constructor
-(str, int, float, bool, None, dates, ...). Lines are 1-based.
+own line and the line of each key or item) holding str, int, float, bool and None scalars.
+Plain scalars are read by YAML 1.2's core schema, not PyYAML's YAML 1.1: ``010`` is ten (not
+eight), ``1e-3`` a number, and ``yes``, ``on``, ``1:30``, ``1_000`` and dates stay text (a
+number or a yes/no field then says it got text). Lines are 1-based.
 
 What the reader refuses, each as one :class:`~vtm_bt.errors.InputError` naming the line:
 
@@ -20,6 +22,7 @@ What the reader refuses, each as one :class:`~vtm_bt.errors.InputError` naming t
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -170,8 +173,44 @@ def _one_line(error: Exception) -> str:
     return " ".join(str(error).split())
 
 
+_CORE = "tag:yaml.org,2002:"
+#: YAML 1.2's core schema for the plain scalars PyYAML would read as YAML 1.1 (where ``010`` is
+#: eight, ``1:30`` ninety, ``yes`` true and ``1e-3`` a string); anything else stays a string.
+_CORE_SCALARS = (
+    ("null", re.compile(r"^(?:~|null|Null|NULL|)$"), "~nN"),
+    ("bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), "tTfF"),
+    ("int", re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$"), "-+0123456789"),
+    ("float", re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+                         r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"), "-+.0123456789"),
+)
+
+
+def _core_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> int:
+    """A core-schema integer: decimal (leading zeros allowed: ``010`` is ten), ``0o`` octal,
+    ``0x`` hexadecimal."""
+    text = loader.construct_scalar(node)
+    if text[:2] in ("0o", "0x"):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    return int(text)
+
+
+def _core_float(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> float:
+    """A core-schema float: ``1.5``, ``.5``, ``1e-3``, ``.inf``, ``-.inf``, ``.nan``."""
+    text = loader.construct_scalar(node).lower()
+    return float(text.replace(".inf", "inf").replace(".nan", "nan"))
+
+
 class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader, refusing anchors and aliases while it composes."""
+    """PyYAML's safe loader reading plain scalars by YAML 1.2's core schema (``_CORE_SCALARS``),
+    refusing anchors and aliases while it composes."""
+
+    yaml_implicit_resolvers = {
+        first: [(tag, regexp) for tag, regexp in resolvers
+                if tag not in {_CORE + kind for kind in ("null", "bool", "int", "float",
+                                                         "timestamp")}]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+    yaml_constructors = {**yaml.SafeLoader.yaml_constructors,
+                         _CORE + "int": _core_int, _CORE + "float": _core_float}
 
     def __init__(self, text: str, source: str | Path) -> None:
         super().__init__(text)
@@ -187,6 +226,11 @@ class _Loader(yaml.SafeLoader):
             raise InputError(self.source, f"line {line}",
                              f"a value without an anchor (&{event.anchor}); {NO_ALIASES}")
         return super().compose_node(parent, index)
+
+
+for _kind, _regexp, _first in _CORE_SCALARS:
+    _Loader.add_implicit_resolver(_CORE + _kind, _regexp,
+                                  [*_first, ""] if _kind == "null" else list(_first))
 
 
 class _Builder:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NamedTuple, NoReturn
@@ -65,7 +64,6 @@ MAX_LOCATIONS = 2000
 EDGE_M = 1e-6
 """Rounding allowed at the edges of ``world.size`` (a rotated box's corners), metres."""
 _COMPASS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
-_EXPONENT_AS_TEXT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 def load_world(path: str | Path) -> WorldSpec:
@@ -150,17 +148,6 @@ def _printable(text: str) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
-def _number_hint(value: Any) -> str:
-    """Why a number written like ``1e6`` arrived as text (YAML 1.1 wants ``1.0e+6``)."""
-    if not (isinstance(value, str) and _EXPONENT_AS_TEXT.fullmatch(value)):
-        return ""
-    mantissa, exponent = value.lower().split("e")
-    mantissa += "" if "." in mantissa else ".0"
-    exponent = exponent if exponent[0] in "+-" else f"+{exponent}"
-    fixed = f"{mantissa}e{exponent}"
-    return "" if fixed == value.lower() else f"; YAML reads it as text, write {fixed}"
-
-
 def _shown(value: Any) -> str:
     """How a value looks in an error message: a scalar as YAML writes it (strings quoted),
     else what kind of thing it is."""
@@ -224,8 +211,7 @@ class _Reader:
                positive: bool = False, maximum: float | None = None) -> float:
         """A finite int or float, optionally >= minimum or > 0, and <= maximum."""
         if not _is_number(entry.value):
-            self.fail(entry, path, f"a number (got {_shown(entry.value)}"
-                                   f"{_number_hint(entry.value)})")
+            self.fail(entry, path, f"a number (got {_shown(entry.value)})")
         try:
             value = float(entry.value)
         except OverflowError:  # an integer beyond any float
