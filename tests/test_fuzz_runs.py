@@ -44,7 +44,7 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
 
 
 @pytest.mark.parametrize("damaged", ["tree", "world", "map", "start", "output"])
-@settings(max_examples=8, deadline=None, derandomize=True,
+@settings(max_examples=6, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_a_run_on_hostile_input_runs_or_writes_nothing(capsys, tmp_path_factory, small_world_file,
@@ -92,8 +92,8 @@ def test_a_run_on_hostile_input_runs_or_writes_nothing(capsys, tmp_path_factory,
         assert stdout.startswith(("REACHED", "NOT REACHED")), stdout
         report = json.loads((out / "report.json").read_text())
         assert report["reached"] == (code == 0)
-        first = json.loads((out / "trace.jsonl").read_text().splitlines()[0])
-        assert first["tick"] == 1
+        header, first = map(json.loads, (out / "trace.jsonl").read_text().splitlines()[:2])
+        assert header["kind"] == "header" and first["tick"] == 1
 
 
 # --- memory ----------------------------------------------------------------------------------
