@@ -184,7 +184,7 @@ def test_record_without_rerun_exits_2_before_the_run(u6_map, tmp_path, capsys, m
     code = main(["run", str(TREE), "--world", str(WORLD), "--map", str(u6_map),
                  "--record", str(tmp_path / "run.rrd"), "--trace", str(tmp_path / "t.jsonl")])
     assert code == 2
-    assert one_error_line(capsys) == ("vtm-bt: error: --record: rerun-sdk >= 0.23 for "
+    assert one_error_line(capsys) == ("vtm-bt: error: --record: rerun-sdk >= 0.46 for "
                                       "recordings (pip install 'vtm-bt[viz]')")
     assert not list(tmp_path.iterdir())  # nothing ran: no trace either
 

@@ -13,9 +13,10 @@ from typing import Any
 
 from vtm_bt.errors import InputError
 
-MIN_VERSION = (0, 23)
-"""The oldest rerun-sdk whose API the recordings use (``set_time`` with ``duration=``,
-``rr.Scalars``); pyproject.toml's ``viz`` extra says the same."""
+MIN_VERSION = (0, 46)
+"""The oldest rerun-sdk the recordings are tested with (they use ``set_time`` with
+``duration=``, ``rr.Scalars`` and ``send_columns``); pyproject.toml's ``viz`` extra says the
+same."""
 
 APPLICATION = "vtm-bt"
 
