@@ -85,6 +85,23 @@ def test_missing_or_unreadable_image_names_the_path(tmp_path):
         texture_image(Texture("image"), 1.0, 1.0)
 
 
+@pytest.mark.parametrize(("name", "data", "said"), [
+    ("broken.png", b"\x89PNG\r\n\x1a\n" + b"garbage" * 20, "(cannot read it)"),
+    ("broken.jpg", b"\xff\xd8\xff\xe0" + b"garbage" * 20,
+     "(cannot read it: Premature end of JPEG file)"),
+])
+def test_a_broken_image_is_one_error_and_the_codecs_print_nothing(tmp_path, capfd, name, data,
+                                                                   said):
+    """libpng and libjpeg write to the process' stderr themselves; their words go into the
+    error instead (OpenCV's own log is silenced while decoding)."""
+    path = tmp_path / name
+    path.write_bytes(data)
+    with pytest.raises(InputError) as error:
+        texture_image(Texture("image", path=path), 1.0, 1.0)
+    assert str(error.value) == f"{path}: a readable PNG or JPEG image {said}"
+    assert capfd.readouterr().err == ""
+
+
 def test_unknown_kind_is_an_input_error():
     with pytest.raises(InputError, match="plain, procedural or image"):
         texture_image(Texture("marble"), 1.0, 1.0)

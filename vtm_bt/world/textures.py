@@ -10,6 +10,9 @@ doubles are drawn from the stream, whose sequence numpy keeps fixed).
 from __future__ import annotations
 
 import math
+import os
+import sys
+import tempfile
 
 import cv2
 import numpy as np
@@ -68,11 +71,31 @@ def texture_size(width_m: float, height_m: float) -> tuple[int, int]:
 
 
 def _read_image(texture: Texture) -> np.ndarray:
+    """An image texture's file as grey uint8 (OpenCV's ``IMREAD_GRAYSCALE``).
+
+    OpenCV and the codecs it wraps (libpng, libjpeg) print their own warnings straight to the
+    process' stderr, around vtm-bt's one-line errors: while decoding, OpenCV's log is silenced
+    and stderr captured, and a file that does not decode names the codec's message.
+    """
     if texture.path is None:
         raise InputError("texture", None, "an image texture needs a path")
-    image = cv2.imread(str(texture.path), cv2.IMREAD_GRAYSCALE)
+    level = cv2.utils.logging.getLogLevel()
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as captured:
+        os.dup2(captured.fileno(), 2)
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+        try:
+            image = cv2.imread(str(texture.path), cv2.IMREAD_GRAYSCALE)
+        finally:
+            cv2.utils.logging.setLogLevel(level)
+            os.dup2(saved, 2)
+            os.close(saved)
+        captured.seek(0)
+        said = " ".join(captured.read().decode("utf-8", "replace").split())
     if image is None:
-        raise InputError(texture.path, None, "a readable PNG or JPEG image (cannot read it)")
+        raise InputError(texture.path, None, "a readable PNG or JPEG image (cannot read it"
+                         + (f": {said[:200]})" if said else ")"))
     return image
 
 
