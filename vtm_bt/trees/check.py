@@ -49,8 +49,8 @@ def check_tree(path: str | Path, registries: Mapping[str, Registry],
     except InputError as error:
         first = error
     try:
-        spec = loader._read(path, path, tree_id)
-        chosen = loader._choose_embodiment(spec, registries, embodiment)
+        spec = loader.read_spec(path, path, tree_id)
+        chosen = loader.choose_embodiment(spec, registries, embodiment)
         leaves = Leaves(registries, chosen)
         errors = list(_node_errors(spec.root, path.parent, (path.resolve(),), leaves, chosen))
     except InputError as error:
@@ -72,7 +72,7 @@ def _node_errors(node: NodeSpec, base_dir: Path, chain: tuple[Path, ...], leaves
     """The errors of one node and of the nodes under it, each built on its own."""
     if node.kind == SUBTREE:
         try:
-            node = loader._inline_subtrees(node, base_dir, chain, {})
+            node = loader.inline_subtrees(node, base_dir, chain, {})
         except InputError as error:
             yield error
             return

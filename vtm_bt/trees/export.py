@@ -107,7 +107,7 @@ def export_tree(path: str | Path, registries: Mapping[str, Registry],
     """
     path = Path(path)
     chosen = loader.load_tree(path, registries, embodiment, tree_id=tree_id).embodiment
-    spec = loader._read(path, path, tree_id)
+    spec = loader.read_spec(path, path, tree_id)
     leaves = Leaves(registries, chosen)
     if xml:
         return XmlWriter(leaves).document(spec, path.parent, chosen)
@@ -175,7 +175,7 @@ class XmlWriter:
     def document(self, spec: TreeSpec, base_dir: Path, embodiment: str) -> str:
         """The XML text of ``spec``, read from a file in ``base_dir``."""
         self.blackboard = dict(spec.blackboard)
-        root = loader._inline_subtrees(spec.root, base_dir, (), self.blackboard)
+        root = loader.inline_subtrees(spec.root, base_dir, (), self.blackboard)
         self.tree(spec.name, spec.source, root)
         root = ET.Element("root", BTCPP_format="4", main_tree_to_execute=spec.name,
                           embodiment=embodiment)

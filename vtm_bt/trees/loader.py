@@ -141,7 +141,7 @@ def load_tree(path: str | Path, registries: Mapping[str, Registry],
     """
     path = Path(path)
     try:
-        spec = _read(path, path, tree_id)
+        spec = read_spec(path, path, tree_id)
         return _build(spec, registries, embodiment, path.parent, (path.resolve(),), path)
     except RecursionError:  # a few thousand levels of nesting: no tree is that deep
         raise InputError(path, None, "a tree nested less deeply (nodes inside each other, "
@@ -193,7 +193,17 @@ def _is_xml(path: Path, text: str) -> bool:
     return suffix == ".xml" or (suffix not in (".yaml", ".yml") and text.lstrip()[:1] == "<")
 
 
-def _read(path: Path, shown: Path | str, tree_id: str | None = None) -> TreeSpec:
+def read_spec(path: Path, shown: Path | str, tree_id: str | None = None) -> TreeSpec:
+    """A tree file read into its description, not built (``tree check`` and ``tree export``
+    read it so too).
+
+    Args:
+        path: the file; ``shown``: its name in errors; ``tree_id``: the BehaviorTree of an
+            XML file (refused for YAML, which holds one tree).
+
+    Raises:
+        InputError: an unreadable file, bad YAML or XML, an unknown tree id.
+    """
     text = _text(path, shown)
     if _is_xml(path, text):
         return parse_xml_text(text, str(shown), file=path, tree_id=tree_id)
@@ -205,17 +215,23 @@ def _read(path: Path, shown: Path | str, tree_id: str | None = None) -> TreeSpec
 
 def _build(spec: TreeSpec, registries: Mapping[str, Registry], embodiment: str | None,
            base_dir: Path, chain: tuple[Path, ...], source: Path | None) -> LoadedTree:
-    chosen = _choose_embodiment(spec, registries, embodiment)
+    chosen = choose_embodiment(spec, registries, embodiment)
     blackboard = dict(spec.blackboard)
-    root_spec = _inline_subtrees(spec.root, base_dir, chain, blackboard)
+    root_spec = inline_subtrees(spec.root, base_dir, chain, blackboard)
     builder = _Builder(Leaves(registries, chosen), chosen, blackboard, source is not None)
     return LoadedTree(name=spec.name, embodiment=chosen, root=builder.build(root_spec, ROOT),
                       blackboard=blackboard, source=source,
                       tree_id=spec.name if spec.xml else None, origins=builder.origins)
 
 
-def _choose_embodiment(spec: TreeSpec, registries: Mapping[str, Registry],
-                       embodiment: str | None) -> str:
+def choose_embodiment(spec: TreeSpec, registries: Mapping[str, Registry],
+                      embodiment: str | None) -> str:
+    """The embodiment a tree is built for: ``embodiment`` (``--embodiment``), else the file's,
+    else the only registry's.
+
+    Raises:
+        InputError: none named and several known, or an unknown one (with a suggestion).
+    """
     known = sorted(registries)
     chosen = embodiment or spec.embodiment
     if chosen is None:
@@ -232,11 +248,17 @@ def _choose_embodiment(spec: TreeSpec, registries: Mapping[str, Registry],
     return chosen
 
 
-def _inline_subtrees(node: NodeSpec, base_dir: Path, chain: tuple[Path, ...],
-                     blackboard: dict[str, Any]) -> NodeSpec:
-    """Replace every YAML subtree node by the referenced file's root, recursively."""
+def inline_subtrees(node: NodeSpec, base_dir: Path, chain: tuple[Path, ...],
+                    blackboard: dict[str, Any]) -> NodeSpec:
+    """Replace every YAML subtree node by the referenced file's root, recursively; the
+    included files' ``blackboard:`` values join ``blackboard`` (the including file's win).
+
+    Args:
+        base_dir: the folder subtree ``file:`` paths are relative to; ``chain``: the files
+            being included (resolved), to refuse a cycle.
+    """
     if node.kind != SUBTREE:
-        children = tuple(_inline_subtrees(c, base_dir, chain, blackboard) for c in node.children)
+        children = tuple(inline_subtrees(c, base_dir, chain, blackboard) for c in node.children)
         return replace(node, children=children) if children else node
     shown = base_dir / node.options["file"]
     target = shown.resolve()
@@ -246,10 +268,10 @@ def _inline_subtrees(node: NodeSpec, base_dir: Path, chain: tuple[Path, ...],
     if not target.is_file():
         raise InputError(node.source, node.where,
                          f"an existing tree file for subtree, '{node.options['file']}' not found")
-    sub = _read(target, shown)
+    sub = read_spec(target, shown)
     for key, value in sub.blackboard.items():
         blackboard.setdefault(key, value)
-    root = _inline_subtrees(sub.root, target.parent, (*chain, target), blackboard)
+    root = inline_subtrees(sub.root, target.parent, (*chain, target), blackboard)
     root = replace(root, conditions=(*root.conditions, *node.conditions))
     return replace(root, name=node.name) if node.name else root
 
