@@ -80,3 +80,27 @@ def test_from_files_runs_the_session_of_vtm_bt_debug(small_world_file, small_map
 def test_continue_with_a_bad_count_says_so(harness, small_map) -> None:
     h, text = session(harness, small_map, "c x\nq\n")
     assert "c takes a number of ticks, got 'x'" in text and h.session.tree.count == 0
+
+
+def test_ctrl_c_during_continue_stops_the_robot_and_returns_to_the_prompt(harness, small_map,
+                                                                         monkeypatch) -> None:
+    h = harness(NAO_NAVIGATE, taught=small_map)
+    debugger = Debugger(h.session)
+    ticks = 0
+    tick = debugger.source.tick
+
+    def interrupted_on_the_fifth() -> bool:
+        nonlocal ticks
+        ticks += 1
+        if ticks == 5:
+            raise KeyboardInterrupt
+        return tick()
+
+    monkeypatch.setattr(debugger.source, "tick", interrupted_on_the_fifth)
+    out = io.StringIO()
+    assert debugger.repl(io.StringIO("c\nshow LookAround\nq\n"), out) == 0
+    text = out.getvalue()
+    assert "interrupted after 4 ticks: the robot is stopped\n" in text
+    # the prompt came back: the next command ran, on the halted tree
+    assert "Navigate/Visual step/LookAround (#7): LookAround INVALID" in text
+    assert h.session.tree.count == 4 and h.driver.calls[-1] == "stop"

@@ -221,15 +221,21 @@ class Debugger:
         return True
 
     def _continue(self, limit: int | None, out: IO[str]) -> None:
+        """Tick until ``limit`` ticks, a breakpoint, the arrival or the trace's end; Ctrl-C
+        stops the robot and comes back to the prompt (as a debugger's interrupt does)."""
         n = 0
-        while limit is None or n < limit:
-            if not self._tick(out, quiet=True):
-                break
-            n += 1
-            hit = self._hit()
-            if hit or self.source.arrived:
-                out.write(f"break: {hit or 'arrived'}\n")
-                break
+        try:
+            while limit is None or n < limit:
+                if not self._tick(out, quiet=True):
+                    break
+                n += 1
+                hit = self._hit()
+                if hit or self.source.arrived:
+                    out.write(f"break: {hit or 'arrived'}\n")
+                    break
+        except KeyboardInterrupt:
+            self.source.halt()
+            out.write(f"interrupted after {n} ticks: the robot is stopped\n")
         if self.source.last:
             self._show(out)
 
