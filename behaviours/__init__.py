@@ -13,7 +13,7 @@ arrive through ``setup(**kwargs)`` as py_trees passes them from ``BehaviourTree.
 Embodiments differ only in the parameters they bind (vtm_bt.embodiment.profiles).
 """
 
-from behaviours.localisation import AtTarget, EstimateLocation
+from behaviours.localisation import AtTarget, EstimateLocation, FollowRoute
 from behaviours.motion import CorrectOrientation, Explore, StepForward, Stop
 from behaviours.perception import Detect, LookAround
 from behaviours.safety import ObstacleAvoid
@@ -24,6 +24,7 @@ __all__ = [
     "Detect",
     "EstimateLocation",
     "Explore",
+    "FollowRoute",
     "LookAround",
     "ObstacleAvoid",
     "StepForward",

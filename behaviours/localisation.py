@@ -1,7 +1,9 @@
-"""Localisation leaves: EstimateLocation (eq. 4.6-4.7 with pruning) and AtTarget."""
+"""Localisation leaves: EstimateLocation (eq. 4.6-4.7 with pruning), FollowRoute (the route
+to a named place) and AtTarget."""
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 from py_trees.common import Access, Status
@@ -21,6 +23,7 @@ from vtm_bt.localisation.estimate import (
 )
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.pruning import PrunedChain
+from vtm_bt.localisation.route_plan import RouteStep
 from vtm_bt.trees.leaf_ports import EntryPort
 from vtm_bt.trees.params import NON_EMPTY, at_least, between
 from vtm_bt.vision.detection import PROPERTY_NAMES
@@ -34,9 +37,11 @@ class EstimateLocation(Leaf):
 
     With ``prune`` the candidates follow section 5.3.2 (all, then the L/4 nearest the last
     estimate, L/2 plus every target once a target is among them) and the next Detect matches
-    only the objects of the next candidates. The chain is broken - the next search covers
-    every location - after a failure, when another leaf cleared /localisation/objects (an
-    evasion or an exploring turn moved the robot off its chain), and when the winner shares
+    only the objects of the next candidates; on a map of several paths the candidates are the
+    neighbourhood of the last estimate instead (``vtm_bt.localisation.regions``). The chain
+    is broken - the next search covers every location - after a failure, when another leaf
+    cleared /localisation/objects (an evasion or an exploring turn moved the robot off its
+    chain), and when the winner shares
     fewer than ``min_coverage`` of the objects stored at it (the robot is not where the pruned
     candidates are: kidnapped, or facing elsewhere).
 
@@ -124,6 +129,56 @@ class EstimateLocation(Leaf):
                                  min_shared_fraction=self.min_shared_fraction)
 
 
+class FollowRoute(Leaf):
+    """The route from the estimated location to the goal place (/nav/goal) over the map's graph.
+
+    Writes a ``RouteStep`` (the route, the steering heading at the estimated location that
+    CorrectOrientation then turns to, the cost still to go, the re-plans so far) and succeeds;
+    fails without a goal, an estimate or a route from there (the tree explores).
+    An estimate farther than ``off_route`` metres from the rest of the last route counts as a
+    re-plan (``vtm_bt.localisation.route_plan``).
+
+    Args:
+        off_route: metres from the planned route beyond which an estimate is a re-plan.
+    """
+
+    KEYS = {keys.ESTIMATE: Access.READ, keys.GOAL: Access.READ, keys.ROUTE: Access.WRITE}
+    PORTS = {"estimate": EntryPort(keys.ESTIMATE), "goal": EntryPort(keys.GOAL)}
+
+    def __init__(self, name: str = "FollowRoute",
+                 off_route: Annotated[float, at_least(0)] = 0.5) -> None:
+        super().__init__(name)
+        self.off_route = off_route
+
+    def setup(self, **kwargs: Any) -> None:
+        self.map: IndexedMap = resource(kwargs, "indexed_map", self)
+        self._last: RouteStep | None = None
+
+    def update(self) -> Status:
+        goal = self.read(keys.GOAL)
+        estimate: Estimate | None = self.read(keys.ESTIMATE)
+        if goal is None:
+            self.feedback_message = "no goal (run --goal PLACE)"
+            return Status.FAILURE
+        if estimate is None or estimate.location is None:
+            self.feedback_message = "no location estimate"
+            return Status.FAILURE
+        try:
+            planner = self.map.planner(goal)
+        except KeyError as error:
+            raise VtmError(f"leaf {self.name!r}: {error.args[0]}") from None
+        step = planner.step(estimate.location, self._last, self.off_route)
+        if step is None:
+            self.feedback_message = f"no route from location {estimate.location} to {goal!r}"
+            return Status.FAILURE
+        self._last = step
+        self.bb.set(keys.ROUTE, step)
+        self.feedback_message = (f"{len(step.route) - 1} locations ({step.to_go:.1f} m) to "
+                                 f"{goal!r}, heading {math.degrees(step.heading):+.0f} deg, "
+                                 f"{step.replans} re-plans")
+        return Status.SUCCESS
+
+
 class AtTarget(Leaf):
     """Succeeds once consecutive fresh target estimates put the robot at the target's centre.
 
@@ -131,7 +186,8 @@ class AtTarget(Leaf):
     row, each sharing at least ``min_shared`` objects, and an odometry path since the first of
     them as long as the median of their predictions of the goal (the target locations'
     centroid); up to ``misses`` non-target estimates in a row are tolerated inside the streak
-    and their predictions vote. Fails otherwise (the tree goes on).
+    and their predictions vote. Fails otherwise (the tree goes on). With a goal (/nav/goal) the
+    target is that place's locations, not the map's target locations.
 
     Args:
         confirm: target estimates needed in the streak.
@@ -139,8 +195,8 @@ class AtTarget(Leaf):
         misses: consecutive non-target estimates that do not yet break the streak.
     """
 
-    KEYS = {keys.ESTIMATE: Access.READ}
-    PORTS = {"estimate": EntryPort(keys.ESTIMATE)}
+    KEYS = {keys.ESTIMATE: Access.READ, keys.GOAL: Access.READ}
+    PORTS = {"estimate": EntryPort(keys.ESTIMATE), "goal": EntryPort(keys.GOAL)}
 
     def __init__(self, name: str = "AtTarget", confirm: Annotated[int, at_least(1)] = 2,
                  min_shared: Annotated[int, at_least(0)] = 3,
@@ -152,11 +208,25 @@ class AtTarget(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
-        indexed: IndexedMap = resource(kwargs, "indexed_map", self)
-        self.rule = ArrivalRule(indexed.taught.locations, self.confirm, self.min_shared,
-                                self.misses)
+        self.map: IndexedMap = resource(kwargs, "indexed_map", self)
+        self._goal: str | None = None
+        self.rule = self._rule(None)
+
+    def _rule(self, goal: str | None) -> ArrivalRule:
+        try:
+            targets = self.map.taught.place(goal).locations if goal is not None else None
+        except KeyError as error:
+            raise VtmError(f"leaf {self.name!r}: {error.args[0]}") from None
+        try:
+            return ArrivalRule(self.map.taught.locations, self.confirm, self.min_shared,
+                               self.misses, targets=targets)
+        except ValueError as error:
+            raise VtmError(f"leaf {self.name!r}: {error}") from None
 
     def update(self) -> Status:
+        goal = self.read(keys.GOAL)
+        if goal != self._goal:
+            self._goal, self.rule = goal, self._rule(goal)
         state = self.rule.observe(self.driver.odometry(), self.read(keys.ESTIMATE))
         self.feedback_message = (f"{state.targets}/{self.confirm} target estimates, "
                                  f"{state.to_go:.2f} m to go")

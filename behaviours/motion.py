@@ -25,8 +25,11 @@ class CorrectOrientation(DriverAction):
     The correction is the circular mean of (body_x now - body_x stored) over the objects the
     estimate shares, turned counter-clockwise. ``step`` = 0 turns the full correction (Nao),
     clipped to ``max_turn``; ``step`` > 0 turns that fixed amount toward it unless it lies within
-    the ``dead_band`` (Pioneer). All angles in degrees. Succeeds without turning when nothing
-    is shared.
+    the ``dead_band`` (Pioneer), or in full (clipped) when it exceeds ``sharp_turn`` (> 0: a
+    corner). All angles in degrees. Succeeds without turning when nothing is shared.
+
+    Following a route (FollowRoute wrote /nav/route for the current estimate) the robot steers
+    along the route's heading, not along the location's own path.
 
     ``method="bearnav"`` swaps eq. 4.9 for its peer, measured beside it by the experiments: the
     mode of the horizontal pixel shifts of the keypoints matched between the look-around's
@@ -35,14 +38,15 @@ class CorrectOrientation(DriverAction):
     """
 
     KEYS = {keys.ESTIMATE: Access.READ, keys.DETECTIONS: Access.READ,
-            keys.CORRECTION: Access.WRITE}
+            keys.ROUTE: Access.READ, keys.CORRECTION: Access.WRITE}
     PORTS = {"step": InputPort("set_step"), "estimate": EntryPort(keys.ESTIMATE)}
 
     def __init__(self, name: str = "CorrectOrientation",
                  step: Annotated[float, at_least(0)] = 0.0,
                  dead_band: Annotated[float, at_least(0)] = 0.0,
                  max_turn: Annotated[float, between(0, 180, low_open=True)] = 90.0,
-                 method: Literal["eq4.9", "bearnav"] = "eq4.9") -> None:
+                 method: Literal["eq4.9", "bearnav"] = "eq4.9",
+                 sharp_turn: Annotated[float, between(0, 180)] = 0.0) -> None:
         super().__init__(name)
         if method not in ("eq4.9", "bearnav"):
             raise ValueError(f"method must be 'eq4.9' or 'bearnav', not {method!r}")
@@ -53,6 +57,7 @@ class CorrectOrientation(DriverAction):
         self.set_step(step)
         self.dead_band = math.radians(dead_band)
         self.max_turn = math.radians(max_turn)
+        self.sharp_turn = math.radians(sharp_turn)
 
     def set_step(self, step: float) -> None:
         """The fixed turn, degrees (0: the full correction); also the ``step`` port's."""
@@ -76,7 +81,7 @@ class CorrectOrientation(DriverAction):
         if correction is None:
             self.feedback_message = "nothing shared: no correction"
             return None
-        turn = turn_for(correction, self.step, self.dead_band, self.max_turn)
+        turn = turn_for(correction, self.step, self.dead_band, self.max_turn, self.sharp_turn)
         self.feedback_message = (f"correction {math.degrees(correction):+.1f} deg, turn "
                                  f"{math.degrees(turn):+.1f} deg")
         return self.actuators.turn(self.name, turn) if turn != 0.0 else None
@@ -86,7 +91,10 @@ class CorrectOrientation(DriverAction):
             frames = self.read(keys.FRAMES, [])
             return (bearnav_correction(self.read(keys.FEATURES, []), location,
                                        frames[0].focal_px) if frames else None)
-        return heading_correction(self.read(keys.DETECTIONS, []), location)
+        route = self.read(keys.ROUTE)
+        steer = route.heading if route is not None and route.location == location.index \
+            else None
+        return heading_correction(self.read(keys.DETECTIONS, []), location, steer)
 
 
 class StepForward(DriverAction):

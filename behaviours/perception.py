@@ -96,6 +96,9 @@ class LookAround(Leaf):
 class Detect(Leaf):
     """Match the look-around's frames against the object models, one frame per tick.
 
+    Only the models of /localisation/objects are matched when EstimateLocation pruned them,
+    in the neighbourhood's own index on a map of several paths.
+
     Writes the remembered detections (best view per model; detections not seen for
     ``forget_after`` seconds drop out) and the features of every frame (what the baselines'
     estimators compare). Fails when nothing is remembered: the tree then needs more
@@ -121,8 +124,8 @@ class Detect(Leaf):
 
     def setup(self, **kwargs: Any) -> None:
         self.driver: Driver = resource(kwargs, "driver", self)
-        indexed: IndexedMap = resource(kwargs, "indexed_map", self)
-        self.detector = Detector(indexed.backend, indexed.bank, min_matches=self.min_matches,
+        self.map: IndexedMap = resource(kwargs, "indexed_map", self)
+        self.detector = Detector(self.map.backend, self.map.bank, min_matches=self.min_matches,
                                  verify=self.verify)
         self.memory.clear()
 
@@ -131,6 +134,7 @@ class Detect(Leaf):
         self._frames: list[Frame] = list(self.read(keys.FRAMES, []))
         self._look_started = min((f.time for f in self._frames), default=self.driver.now())
         self._subset = self.read(keys.OBJECTS)
+        self.detector.bank = self.map.bank_for(self._subset)  # a neighbourhood's own index
         self._found: list[Detection] = []
         self._features: list[ViewFeatures] = []
 

@@ -3,7 +3,9 @@
 Navigation results are measured on ``trees/*.yaml``; they must not move. ``SNAPSHOT`` was
 written from the loader as it was before (every node of every shipped tree, on both
 embodiments: its path, its class, and every attribute its constructor set, JSON-encoded), and
-every node must still match it.
+every node must still match it. Changed on purpose since: CorrectOrientation's ``sharp_turn``
+(0 on the Nao, 45 degrees on the Pioneer; the navigation results were measured again), and
+trees/go_to.yaml came in.
 """
 
 from __future__ import annotations
@@ -58,24 +60,116 @@ def snapshot(root: py_trees.behaviour.Behaviour) -> list[tuple[str, str, str]]:
 
 
 SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
+    'go_to.yaml nao': [
+        ('Go to',
+         'py_trees.composites.Selector',
+         '{"memory":false}'),
+        ('Go to/Arrived',
+         'py_trees.composites.Sequence',
+         '{"memory":false}'),
+        ('Go to/Arrived/AtTarget',
+         'behaviours.localisation.AtTarget',
+         '{"confirm":2,"min_shared":3,"misses":0}'),
+        ('Go to/Arrived/Stop',
+         'behaviours.motion.Stop',
+         '{}'),
+        ('Go to/ObstacleAvoid',
+         'behaviours.safety.ObstacleAvoid',
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
+        ('Go to/Visual step',
+         'py_trees.composites.Sequence',
+         '{"memory":true}'),
+        ('Go to/Visual step/LookAround',
+         'behaviours.perception.LookAround',
+         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.174532925'
+         '19943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.174532925'
+         '19943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988,0.'
+         '17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,-0.1'
+         '7453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
+        ('Go to/Visual step/Detect',
+         'behaviours.perception.Detect',
+         '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
+        ('Go to/Visual step/EstimateLocation',
+         'behaviours.localisation.EstimateLocation',
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
+        ('Go to/Visual step/FollowRoute',
+         'behaviours.localisation.FollowRoute',
+         '{"off_route":0.5}'),
+        ('Go to/Visual step/CorrectOrientation',
+         'behaviours.motion.CorrectOrientation',
+         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","sharp_turn":0.0,"ste'
+         'p":0.0}'),
+        ('Go to/Visual step/StepForward',
+         'behaviours.motion.StepForward',
+         '{"step":0.25}'),
+        ('Go to/Explore',
+         'behaviours.motion.Explore',
+         '{"turn":0.7853981633974483}'),
+    ],
+    'go_to.yaml pioneer': [
+        ('Go to',
+         'py_trees.composites.Selector',
+         '{"memory":false}'),
+        ('Go to/Arrived',
+         'py_trees.composites.Sequence',
+         '{"memory":false}'),
+        ('Go to/Arrived/AtTarget',
+         'behaviours.localisation.AtTarget',
+         '{"confirm":4,"min_shared":3,"misses":6}'),
+        ('Go to/Arrived/Stop',
+         'behaviours.motion.Stop',
+         '{}'),
+        ('Go to/ObstacleAvoid',
+         'behaviours.safety.ObstacleAvoid',
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
+        ('Go to/Visual step',
+         'py_trees.composites.Sequence',
+         '{"memory":true}'),
+        ('Go to/Visual step/LookAround',
+         'behaviours.perception.LookAround',
+         '{"views":[[0.0,0.0]]}'),
+        ('Go to/Visual step/Detect',
+         'behaviours.perception.Detect',
+         '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
+        ('Go to/Visual step/EstimateLocation',
+         'behaviours.localisation.EstimateLocation',
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy"],"prune":true,"scale":"log"}'),
+        ('Go to/Visual step/FollowRoute',
+         'behaviours.localisation.FollowRoute',
+         '{"off_route":0.5}'),
+        ('Go to/Visual step/CorrectOrientation',
+         'behaviours.motion.CorrectOrientation',
+         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","shar'
+         'p_turn":0.7853981633974483,"step":0.08726646259971647}'),
+        ('Go to/Visual step/StepForward',
+         'behaviours.motion.StepForward',
+         '{"step":0.05}'),
+        ('Go to/Explore',
+         'behaviours.motion.Explore',
+         '{"turn":0.5235987755982988}'),
+    ],
     'localise.yaml nao': [
         ('Localise',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
         ('Localise/LookAround',
          'behaviours.perception.LookAround',
-         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.17453292'
-         '519943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.1745329'
-         '2519943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988'
-         ',0.17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,'
-         '-0.17453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
+         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.174532925'
+         '19943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.174532925'
+         '19943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988,0.'
+         '17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,-0.1'
+         '7453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
         ('Localise/Detect',
          'behaviours.perception.Detect',
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
     ],
     'localise.yaml pioneer': [
         ('Localise',
@@ -89,8 +183,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
     ],
     'nao_navigate.yaml nao': [
         ('Navigate',
@@ -107,28 +201,29 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
-         'it":4.0}}'),
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
         ('Navigate/Visual step/LookAround',
          'behaviours.perception.LookAround',
-         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.17453292'
-         '519943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.1745329'
-         '2519943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988'
-         ',0.17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,'
-         '-0.17453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
+         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.174532925'
+         '19943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.174532925'
+         '19943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988,0.'
+         '17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,-0.1'
+         '7453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
         ('Navigate/Visual step/Detect',
          'behaviours.perception.Detect',
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
-         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","step":0.0}'),
+         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","sharp_turn":0.0,"ste'
+         'p":0.0}'),
         ('Navigate/Visual step/StepForward',
          'behaviours.motion.StepForward',
          '{"step":0.25}'),
@@ -151,8 +246,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
-         'it":4.0}}'),
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
@@ -164,12 +259,12 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
-         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","ste'
-         'p":0.08726646259971647}'),
+         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","shar'
+         'p_turn":0.7853981633974483,"step":0.08726646259971647}'),
         ('Navigate/Visual step/StepForward',
          'behaviours.motion.StepForward',
          '{"step":0.05}'),
@@ -192,8 +287,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
-         'it":4.0}}'),
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
@@ -208,18 +303,18 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"memory":true}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/Localise/LookAround',
          'behaviours.perception.LookAround',
-         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.17453292'
-         '519943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.1745329'
-         '2519943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988'
-         ',0.17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,'
-         '-0.17453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
+         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.174532925'
+         '19943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.174532925'
+         '19943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988,0.'
+         '17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,-0.1'
+         '7453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/Localise/Detect',
          'behaviours.perception.Detect',
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/SuccessIsFailure',
          'py_trees.decorators.SuccessIsFailure',
          '{}'),
@@ -228,7 +323,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"turn":0.3490658503988659}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
-         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","step":0.0}'),
+         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","sharp_turn":0.0,"ste'
+         'p":0.0}'),
         ('Navigate/Visual step/StepForward',
          'behaviours.motion.StepForward',
          '{"step":0.25}'),
@@ -251,8 +347,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
-         'it":4.0}}'),
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
@@ -273,8 +369,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/SuccessIsFailure',
          'py_trees.decorators.SuccessIsFailure',
          '{}'),
@@ -283,8 +379,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"turn":0.3490658503988659}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
-         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","ste'
-         'p":0.08726646259971647}'),
+         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","shar'
+         'p_turn":0.7853981633974483,"step":0.08726646259971647}'),
         ('Navigate/Visual step/StepForward',
          'behaviours.motion.StepForward',
          '{"step":0.05}'),
@@ -307,28 +403,29 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.7853981633974483,"wa'
-         'it":4.0}}'),
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.4,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
         ('Navigate/Visual step/LookAround',
          'behaviours.perception.LookAround',
-         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.17453292'
-         '519943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.1745329'
-         '2519943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988'
-         ',0.17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,'
-         '-0.17453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
+         '{"views":[[-1.0471975511965976,-0.17453292519943295],[-1.0471975511965976,0.174532925'
+         '19943295],[-0.5235987755982988,0.17453292519943295],[-0.5235987755982988,-0.174532925'
+         '19943295],[0.0,-0.17453292519943295],[0.0,0.17453292519943295],[0.5235987755982988,0.'
+         '17453292519943295],[0.5235987755982988,-0.17453292519943295],[1.0471975511965976,-0.1'
+         '7453292519943295],[1.0471975511965976,0.17453292519943295]]}'),
         ('Navigate/Visual step/Detect',
          'behaviours.perception.Detect',
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log"}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
-         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","step":0.0}'),
+         '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","sharp_turn":0.0,"ste'
+         'p":0.0}'),
         ('Navigate/Visual step/StepForward',
          'behaviours.motion.StepForward',
          '{"step":0.25}'),
@@ -351,8 +448,8 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{}'),
         ('Navigate/ObstacleAvoid',
          'behaviours.safety.ObstacleAvoid',
-         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.7853981633974483,"wa'
-         'it":4.0}}'),
+         '{"max_evasions":10,"params":{"back_off":0.1,"clearance":0.15,"range":0.5,"turn":0.785'
+         '3981633974483,"wait":4.0}}'),
         ('Navigate/Visual step',
          'py_trees.composites.Sequence',
          '{"memory":true}'),
@@ -364,12 +461,12 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
          '{"memory":"<DetectionMemory>","min_matches":7,"verify":true}'),
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
-         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"prope'
-         'rties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
+         '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log"}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
-         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","ste'
-         'p":0.08726646259971647}'),
+         '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","shar'
+         'p_turn":0.7853981633974483,"step":0.08726646259971647}'),
         ('Navigate/Visual step/StepForward',
          'behaviours.motion.StepForward',
          '{"step":0.05}'),

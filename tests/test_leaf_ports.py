@@ -141,8 +141,8 @@ LEAF_CLASSES = sorted({behaviour_class(f) for r in REGISTRIES.values() for f in 
                       key=lambda c: c.__name__)
 PORTED = {"StepForward": ["step"], "CorrectOrientation": ["step", "estimate"],
           "Explore": ["turn"], "ObstacleAvoid": ["range"], "Detect": ["min_matches"],
-          "EstimateLocation": ["estimate"], "AtTarget": ["estimate"], "LookAround": [],
-          "Stop": []}
+          "EstimateLocation": ["estimate"], "AtTarget": ["estimate", "goal"], "LookAround": [],
+          "Stop": [], "FollowRoute": ["estimate", "goal"]}
 """The ports docs/trees.md's table lists."""
 
 

@@ -132,8 +132,8 @@ def test_an_unknown_leaf_lists_the_leaves_when_none_is_close(tmp_path) -> None:
         build_tree(tree({"Frobnicate": {}}), REGISTRIES)
     assert str(caught.value).endswith(
         "a leaf of embodiment 'nao' (or 'class:'), got unknown leaf 'Frobnicate' (the leaves: "
-        "AtTarget, CorrectOrientation, Detect, EstimateLocation, Explore, LookAround, "
-        "ObstacleAvoid, StepForward, Stop; to add one, bind it in an embodiment "
+        "AtTarget, CorrectOrientation, Detect, EstimateLocation, Explore, FollowRoute, "
+        "LookAround, ObstacleAvoid, StepForward, Stop; to add one, bind it in an embodiment "
         "(vtm_bt/embodiment/profiles.py) or declare it in the entry-point group "
         "'vtm_bt.leaves' of an installed package (docs/extending.md))")
     path: Path = tmp_path / "t.xml"

@@ -210,12 +210,17 @@ SHIPPED_DIGESTS = {
 }
 
 
+LATER = {"rooms", "places"}
+"""WorldSpec fields added after the digests were taken, left out while empty."""
+
+
 def canonical(value: Any) -> Any:
     """A JSON-able form of a loaded world that keeps every type, dtype, shape and float bit;
     paths relative to the checkout, so that the digest does not depend on where it is."""
     if dataclasses.is_dataclass(value):
         return [type(value).__name__,
-                {f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)}]
+                {f.name: canonical(getattr(value, f.name)) for f in dataclasses.fields(value)
+                 if f.name not in LATER or getattr(value, f.name)}]
     if isinstance(value, np.ndarray):
         return ["ndarray", str(value.dtype), list(value.shape),
                 canonical(value.ravel().tolist())]

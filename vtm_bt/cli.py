@@ -88,15 +88,22 @@ def cmd_world_view(args: argparse.Namespace) -> int:
 
 def cmd_teach(args: argparse.Namespace) -> int:
     from vtm_bt.mapping.mapfile import map_summary
+    from vtm_bt.report import route_length
+    from vtm_bt.world.loader import load_world
 
     started = time.monotonic()
     taught = teach_map(args.world, args.path, args.embodiment, args.features, args.output,
-                       args.seed)
+                       args.seed, all_paths=args.all_paths)
+    seconds = time.monotonic() - started
+    world = load_world(args.world)
+    metres = sum(route_length(world.path(p)) for p in taught.paths)
     info = map_summary(taught)
     out = args.output
-    print(f"taught {info['world']}/{info['path']} with {info['embodiment']} "
+    what = info["path"] or f"{len(taught.paths)} paths, {len(taught.places)} places"
+    print(f"taught {info['world']}/{what} with {info['embodiment']} "
           f"({info['features']['name']}): {info['models']} models, {info['locations']} locations "
-          f"({info['targets']} targets) in {time.monotonic() - started:.1f} s -> {out}")
+          f"({info['targets']} targets) in {seconds:.1f} s "
+          f"({metres:.1f} m of path, {seconds / metres:.1f} s per metre) -> {out}")
     return 0
 
 
@@ -129,7 +136,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                           plot_file=args.plot, trace_file=args.trace,
                           record_file=args.record, display=args.display,
                           tree_id=args.tree_id, tick_while_running=args.tick_while_running,
-                          driver_url=args.driver)
+                          driver_url=args.driver, goal=args.goal)
     except OutputError as error:  # the run is done: its result line first, then the error
         print(result_line(error.result), flush=True)
         raise
@@ -170,14 +177,25 @@ def cmd_serve(args: argparse.Namespace) -> int:
 # -- map --------------------------------------------------------------------------------------
 
 def cmd_map_info(args: argparse.Namespace) -> int:
+    from vtm_bt.mapping.graph import build_graph, graph_summary
     from vtm_bt.mapping.mapfile import load_map, map_summary
 
-    info = map_summary(load_map(args.map))
+    taught = load_map(args.map)
+    info = map_summary(taught)
+    info["graph"] = graph_summary(taught, build_graph(taught))
     if args.json:
         print(json.dumps(info, indent=2))
-    else:
-        for key, value in info.items():
+        return 0
+    for key, value in info.items():
+        if key != "graph":
             print(f"{key:>22}: {value}")
+    for key, value in info["graph"].items():
+        if isinstance(value, dict) and value:
+            print(f"{key:>22}:")
+            for name, entry in value.items():
+                print(f"{'':>24}{name}: {entry}")
+        else:
+            print(f"{key:>22}: {'-' if value == {} else value}")
     return 0
 
 
@@ -334,6 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
     t = sub.add_parser("teach", help="teach a world's path with the simulated robot")
     t.add_argument("world", help=WORLD_HELP)
     t.add_argument("--path", help="the path to teach (default: the world's only path)")
+    t.add_argument("--all-paths", action="store_true",
+                   help="teach every path of the world into one map of places (run it with "
+                        "--goal)")
     t.add_argument("--embodiment", default="nao", help=EMBODIMENT_HELP + " (default nao)")
     t.add_argument("--features", default="orb",
                    help="feature backend NAME or NAME:KEY=VALUE,... (orb, sift, kaze, surf; "
@@ -350,6 +371,8 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--driver", help="drive a robot: naoqi://HOST[:PORT][?settle=SECONDS], "
                      "arcos://HOST:PORT or arcos:///dev/SERIAL, or sim:WORLD")
     r.add_argument("--map", required=True, help="the taught map file (.vtm)")
+    r.add_argument("--goal", metavar="PLACE", help="go to this place of the map (trees/"
+                   "go_to.yaml; needed for a map of several paths, see map info)")
     r.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
     r.add_argument("--start", metavar="X,Y,DEG",
                    help="start pose in the world: metres, metres, degrees counter-clockwise "

@@ -16,6 +16,7 @@ from typing import Any
 
 import py_trees
 
+from vtm_bt import keys
 from vtm_bt.drawing.run_plot import plot_run
 from vtm_bt.drivers.base import Driver
 from vtm_bt.drivers.sim import SimDriver
@@ -26,13 +27,13 @@ from vtm_bt.images import IMAGE_SUFFIXES, write_image
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.field import training_locations
 from vtm_bt.mapping.mapfile import load_map, save_map
-from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.mapping.model import ALL_PATHS, Place, TaughtMap
 from vtm_bt.outputs import OutputError, check_output, write_or_keep, write_text_or_keep
 from vtm_bt.progress import Progress
 from vtm_bt.report import build_report, route_length
 from vtm_bt.robots import RobotSpec
 from vtm_bt.runner import Session
-from vtm_bt.teaching import route_poses, teach
+from vtm_bt.teaching import PathToTeach, route_poses, teach
 from vtm_bt.trace import RunContext
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.vision.features import parse_backend
@@ -79,8 +80,9 @@ def positive_float(text: str) -> float:
 
 def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
               embodiment_name: str, features: str, output: str | Path | None, seed: int = 0,
-              quiet: bool = False) -> TaughtMap:
-    """Teach a path of the world with the simulated robot; write the map file if ``output``.
+              quiet: bool = False, all_paths: bool = False) -> TaughtMap:
+    """Teach a path of the world (or, with ``all_paths``, every path into one map of places,
+    docs/maps.md) with the simulated robot; write the map file if ``output``.
 
     Training locations closer than the robot's radius + 5 cm to anything solid are dropped.
     The output path is checked before teaching; when writing it fails all the same (a full
@@ -89,18 +91,28 @@ def teach_map(world_file: str | Path | WorldSpec, path_name: str | None,
     if output is not None:
         check_output(output, "-o")
     world = world_file if isinstance(world_file, WorldSpec) else load_world(world_file)
-    path = lookup(world.path, path_name, "--path")
+    if all_paths and path_name is not None:
+        raise InputError("--path", None, "either --path or --all-paths, not both")
+    if all_paths and not world.paths:
+        lookup(world.path, None, "--all-paths")  # the world's own "has no paths" message
+    specs = list(world.paths.values()) if all_paths else \
+        [lookup(world.path, path_name, "--path")]
     emb = lookup(embodiment, embodiment_name, "--embodiment")
     backend = parse_backend(features)
-    locations = training_locations(path, keep=free_space(world, emb.robot.radius + 0.05))
+    keep = free_space(world, emb.robot.radius + 0.05)
+    paths = [PathToTeach(p.name, p.route, training_locations(p, keep=keep), p.target)
+             for p in specs]
     driver = SimDriver(world, emb.robot, seed=seed)
-    stops = len(route_poses(path.route, 2 * emb.step))
-    progress = Progress(stops + len(locations), f"teach {world.name}/{path.name}",
+    stops = sum(len(route_poses(p.route, 2 * emb.step)) for p in paths)
+    what = f"{world.name}/{specs[0].name}" if len(specs) == 1 else \
+        f"{world.name} ({len(specs)} paths)"
+    progress = Progress(stops + sum(len(p.locations) for p in paths), f"teach {what}",
                         enabled=False if quiet else None)
     try:
-        taught = teach(driver, world=world.name, path=path.name, embodiment=emb.name,
-                       route=path.route, step=emb.step, views=emb.views, locations=locations,
-                       backend=backend, tick=progress.advance)
+        taught = teach(driver, world=world.name, paths=paths, embodiment=emb.name,
+                       step=emb.step, views=emb.views, backend=backend,
+                       places=world.places if all_paths else None,
+                       room_at=world.room_at if world.rooms else None, tick=progress.advance)
     finally:
         progress.close()
         driver.close()
@@ -122,7 +134,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
              leaf_options: Mapping[str, Mapping[str, Any]] | None = None,
              tree_id: str | None = None, tick_while_running: bool = False,
              driver_url: str | None = None,
-             connect: Callable[[RobotSpec], Driver] | None = None) -> dict[str, Any]:
+             connect: Callable[[RobotSpec], Driver] | None = None,
+             goal: str | None = None) -> dict[str, Any]:
     """Run a tree file against a simulated world with a taught map; returns the report.
 
     Args:
@@ -147,6 +160,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         driver_url: the URL ``driver`` was opened from, for the trace's header.
         record_file: write a Rerun recording of the run there (the ``viz`` extra;
             docs/recordings.md); closed when the run ends, also when it fails.
+        goal: go to this named place of the map (its graph, docs/maps.md): the tree reads it
+            from /nav/goal; needed for a map of several paths.
     """
     if world_file is None or isinstance(world_file, WorldSpec):
         world = world_file
@@ -160,7 +175,11 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     loaded = load_tree(tree_file, registries, embodiment_name, tree_id=tree_id)
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
     _check_map_fits(taught, map_file, world, emb.name)
-    path = lookup(world.path, taught.path, "map path") if world is not None else None
+    place = _goal_place(taught, map_file, goal)
+    if place is not None:
+        loaded.blackboard[keys.GOAL] = place.name
+    path = lookup(world.path, taught.path, "map path") \
+        if world is not None and place is None else None
     for option, output in (("--report", report_file), ("--plot", plot_file),
                            ("--trace", trace_file), ("--record", record_file)):
         if output:
@@ -201,14 +220,17 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
             session.tree.add_post_tick_handler(_display_tick)
         if on_tick:
             session.tree.add_post_tick_handler(lambda _tree: on_tick(session))
-        outcome = session.run(max_steps=max_steps or step_budget(path, emb.step),
-                              max_time=max_time, tick_while_running=tick_while_running)
+        budget = max_steps or (step_budget(path, emb.step) if place is None else
+                               goal_budget(indexed_map, place.name, start, emb.step))
+        outcome = session.run(max_steps=budget, max_time=max_time,
+                              tick_while_running=tick_while_running)
         report = build_report(outcome, driver, path, taught, start, embodiment=emb.name,
                               tree=tree_file,
                               world=(world.source or world.name) if world else "-",
                               map_file=map_file if isinstance(map_file, str | Path) else "-",
                               seed=seed, sim_time=driver.now(),
-                              wall_time=time.monotonic() - wall)
+                              wall_time=time.monotonic() - wall, goal=place,
+                              route=session.blackboard(keys.ROUTE))
         if leaf_options:
             report["leaf_options"] = {leaf: dict(v) for leaf, v in leaf_options.items()}
     finally:
@@ -229,9 +251,9 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
             write_text_or_keep(report_file, json.dumps(report, indent=2) + "\n", report)
         except OutputError as error:
             failures.append(error)
-    if plot_file and world is not None and path is not None and session is not None:
+    if plot_file and world is not None and session is not None:
         try:
-            write_image(plot_file, plot_run(world, path, taught, session.recorder))
+            write_image(plot_file, plot_run(world, path, taught, session.recorder, goal=place))
         except InputError:
             failures.append(OutputError(plot_file, "the image could not be written", report))
     if failures:
@@ -250,6 +272,32 @@ def _check_map_fits(taught: TaughtMap, map_file: object, world: WorldSpec | None
         raise InputError(source, "header.embodiment", f"a map taught with the "
                          f"{embodiment_name}, as the tree runs; this one was taught with the "
                          f"{taught.embodiment} (teach with --embodiment {embodiment_name})")
+
+
+def _goal_place(taught: TaughtMap, map_file: object, goal: str | None) -> Place | None:
+    """The goal's place; refuses an unknown or empty one, and a map of several paths without
+    a goal."""
+    if goal is None:
+        if taught.path == ALL_PATHS:
+            raise InputError("--goal", None, f"a place to go to: this map holds "
+                             f"{len(taught.paths)} paths; its places are "
+                             f"{', '.join(sorted(taught.places))}")
+        return None
+    place = lookup(taught.place, goal, "--goal")
+    if not place.locations:
+        source = str(map_file) if isinstance(map_file, str | Path) else "the map"
+        raise InputError(source, f"places.{goal}", "a place holding at least one location")
+    return place
+
+
+def goal_budget(indexed: IndexedMap, goal: str, start: Pose, step: float) -> int:
+    """Default step budget to a goal: three times the steps of the route from the location
+    nearest ``start`` (its cost in metres), plus 20; 400 when no route leads there."""
+    planner = indexed.planner(goal)
+    nearest = min(indexed.taught.locations,
+                  key=lambda loc: (loc.pose.x - start.x) ** 2 + (loc.pose.y - start.y) ** 2)
+    cost = planner.cost(nearest.index)
+    return int(3 * cost / step) + 20 if math.isfinite(cost) else 400
 
 
 def _check_start(world: WorldSpec, start: Pose | None, radius: float) -> None:

@@ -10,7 +10,8 @@ import numpy as np
 
 from vtm_bt.drivers.base import Driver, GroundTruth
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.localisation.route_plan import RouteStep
+from vtm_bt.mapping.model import Place, TaughtMap
 from vtm_bt.runner import Outcome
 from vtm_bt.world.spec import Circle, PathSpec
 
@@ -34,12 +35,15 @@ def target_circle(path: PathSpec | None, taught: TaughtMap) -> Circle:
 def build_report(outcome: Outcome, driver: Driver, path: PathSpec | None, taught: TaughtMap,
                  start: Pose, *, embodiment: str, tree: str | Path, world: str | Path,
                  map_file: str | Path, seed: int, sim_time: float,
-                 wall_time: float) -> dict[str, Any]:
+                 wall_time: float, goal: Place | None = None,
+                 route: RouteStep | None = None) -> dict[str, Any]:
     """Everything a report holds (docs/reports.md). ``reached`` needs the tree to have stopped and,
-    where the true pose is known (simulator), that pose inside the target circle; elsewhere
-    distances are from odometry."""
+    where the true pose is known (simulator), that pose inside the target circle (the goal
+    place's, going to one); elsewhere distances are from odometry. ``route``: the last route
+    step of a run to a goal (its re-plans)."""
     final = driver.true_pose() if isinstance(driver, GroundTruth) else driver.odometry()
-    target = target_circle(path, taught)
+    target = Circle(np.array(goal.center), goal.radius) if goal is not None \
+        else target_circle(path, taught)
     distance = math.hypot(final.x - target.center[0], final.y - target.center[1])
     inside = distance <= target.radius if isinstance(driver, GroundTruth) else True
     failure = outcome.failure
@@ -65,12 +69,16 @@ def build_report(outcome: Outcome, driver: Driver, path: PathSpec | None, taught
         "world": str(world),
         "map": str(map_file),
         "seed": seed,
+        **({"goal": goal.name, "replans": route.replans if route is not None else 0}
+           if goal is not None else {}),
     }
 
 
 def result_line(report: dict[str, Any]) -> str:
     """One line summarising a run for the terminal."""
     verdict = "REACHED" if report["reached"] else "NOT REACHED"
+    if report.get("goal"):
+        verdict += f" {report['goal']}"
     why = "" if report["reached"] else f" ({report['failure']})"
     return (f"{verdict}{why}: {report['steps']} steps, {report['distance_to_target']:.2f} m from "
             f"the target centre, {report['sim_time_s'] / 60:.1f} simulated min, "

@@ -1,4 +1,4 @@
-"""Teaching a path (thesis sections 4.3.2 and 5.3) as plain functions over any driver.
+"""Teaching paths (thesis sections 4.3.2 and 5.3) as plain functions over any driver.
 
 1. ``collect_images``: walk the route and take the embodiment's look-around every
    ``2 * step`` metres; every image becomes one object model.
@@ -13,21 +13,24 @@ simulator), otherwise driven there by odometry (turn, walk, turn).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from vtm_bt.drivers.base import Driver, GroundTruth, wait_until_idle
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.mapping.field import TrainingLocation
-from vtm_bt.mapping.model import Location, TaughtMap
+from vtm_bt.mapping.model import ALL_PATHS, Location, Place, TaughtMap
 from vtm_bt.vision.detector import Detector, build_models
 from vtm_bt.vision.features import FeatureBackend
 from vtm_bt.vision.model import VIEW_KEYPOINTS, Frame, ObjectModel
 from vtm_bt.vision.model_bank import ModelBank
 from vtm_bt.vision.properties import best_views
+from vtm_bt.world.spec import Circle
 
 Tick = Callable[[], None]
+RoomAt = Callable[[float, float], "str | None"]
 
 
 def go_to(driver: Driver, pose: Pose) -> None:
@@ -94,32 +97,69 @@ def collect_images(driver: Driver, route: np.ndarray, spacing: float,
 
 def teach_locations(driver: Driver, detector: Detector, locations: Sequence[TrainingLocation],
                     views: Sequence[tuple[float, float]], tick: Tick | None = None,
-                    keep: int = VIEW_KEYPOINTS) -> list[Location]:
+                    keep: int = VIEW_KEYPOINTS, path: str = "", first: int = 0,
+                    room_at: RoomAt | None = None) -> list[Location]:
     """Visit each training location facing its view heading, look around, store what is
-    detected and the ``keep`` strongest keypoints of every image."""
+    detected and the ``keep`` strongest keypoints of every image. The locations are numbered
+    from ``first`` and belong to ``path``, in the room ``room_at(x, y)`` names."""
     taught = []
     for loc in locations:
         go_to(driver, Pose(loc.pose.x, loc.pose.y, loc.view))
         seen = [detector.detect_and_describe(f, keep=keep) for f in look_around(driver, views)]
         detections = best_views(d for found, _ in seen for d in found)
-        taught.append(Location(index=loc.index, pose=loc.pose, is_target=loc.is_target,
+        taught.append(Location(index=first + loc.index, pose=loc.pose, is_target=loc.is_target,
                                detections={d.model: d.without_keypoints() for d in detections},
-                               view=loc.view, views=tuple(view for _, view in seen)))
+                               view=loc.view, views=tuple(view for _, view in seen),
+                               path=path,
+                               room=room_at(loc.pose.x, loc.pose.y) if room_at else None))
         if tick:
             tick()
     return taught
 
 
-def teach(driver: Driver, *, world: str, path: str, embodiment: str,
-          route: np.ndarray, step: float, views: Sequence[tuple[float, float]],
-          locations: Sequence[TrainingLocation], backend: FeatureBackend,
-          min_matches: int = 7, tick: Tick | None = None) -> TaughtMap:
-    """The whole teaching of one path: models from images every ``2 * step`` metres, then the
-    training locations. ``tick`` is called after each route stop and each location."""
-    images = collect_images(driver, route, 2.0 * step, views, tick)
+@dataclass(frozen=True)
+class PathToTeach:
+    """One path of a teaching: its name, route polyline ((N, 2) metres), training locations
+    and target circle."""
+
+    name: str
+    route: np.ndarray
+    locations: Sequence[TrainingLocation]
+    target: Circle
+
+
+def places_of(locations: Sequence[Location], circles: Mapping[str, Circle]) -> dict[str, Place]:
+    """Named places: every circle with the locations (of any path) inside it, by name."""
+    return {name: Place(name, (float(c.center[0]), float(c.center[1])), c.radius,
+                        tuple(loc.index for loc in locations if c.contains(loc.pose.x,
+                                                                            loc.pose.y)))
+            for name, c in circles.items()}
+
+
+def teach(driver: Driver, *, world: str, paths: Sequence[PathToTeach], embodiment: str,
+          step: float, views: Sequence[tuple[float, float]], backend: FeatureBackend,
+          min_matches: int = 7, places: Mapping[str, Circle] | None = None,
+          room_at: RoomAt | None = None, tick: Tick | None = None) -> TaughtMap:
+    """Teach one path, or several into one map (thesis 4.3.2 and 5.3 for each): object models
+    from the images taken every ``2 * step`` metres along every route (one set of models for
+    the whole map, so that locations of different paths share them), then every path's
+    training locations, numbered one path after the other. ``tick`` is called after each
+    route stop and each location.
+
+    The map's places are every path's target and ``places`` (a name in both: ``places``'
+    circle); its ``path`` is the only path's name, or ``ALL_PATHS``.
+    """
+    images = [image for p in paths
+              for image in collect_images(driver, p.route, 2.0 * step, views, tick)]
     models: list[ObjectModel] = build_models(images, backend)
     detector = Detector(backend, ModelBank(models, binary=backend.binary),
                         min_matches=min_matches)
-    taught = teach_locations(driver, detector, locations, views, tick)
-    return TaughtMap(world=world, path=path, embodiment=embodiment, features=backend.config,
-                     models=tuple(models), locations=tuple(taught), min_matches=min_matches)
+    taught: list[Location] = []
+    for p in paths:
+        taught += teach_locations(driver, detector, p.locations, views, tick, path=p.name,
+                                  first=len(taught), room_at=room_at)
+    circles = {p.name: p.target for p in paths} | dict(places or {})
+    return TaughtMap(world=world, path=paths[0].name if len(paths) == 1 else ALL_PATHS,
+                     embodiment=embodiment, features=backend.config, models=tuple(models),
+                     locations=tuple(taught), min_matches=min_matches,
+                     places=places_of(taught, circles))

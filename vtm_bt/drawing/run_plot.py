@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.drawing.topview import TopViewCanvas, draw_top_view
-from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.mapping.model import Place, TaughtMap
 from vtm_bt.trace import TraceRecorder
 from vtm_bt.world.spec import PathSpec, WorldSpec
 
@@ -18,11 +18,17 @@ TAUGHT = (150, 150, 150)
 TAUGHT_TARGET = (30, 30, 220)
 
 
-def plot_run(world: WorldSpec, path: PathSpec, taught: TaughtMap,
-             recorder: TraceRecorder, px_per_m: float = 80.0) -> np.ndarray:
-    """A BGR image of the run recorded by ``recorder`` (H, W, 3 uint8)."""
+def plot_run(world: WorldSpec, path: PathSpec | None, taught: TaughtMap,
+             recorder: TraceRecorder, px_per_m: float = 80.0,
+             goal: Place | None = None) -> np.ndarray:
+    """A BGR image of the run recorded by ``recorder`` (H, W, 3 uint8): over the top view of
+    ``path`` (None: every path of the world) and, going to a named place, its circle."""
 
     def overlay(canvas: TopViewCanvas) -> None:
+        if goal is not None:
+            canvas.draw_circle(goal.center, goal.radius, TAUGHT_TARGET, thickness=3)
+            canvas.draw_text(np.array(goal.center) + [goal.radius, goal.radius], goal.name,
+                             TAUGHT_TARGET, 0.5)
         for loc in taught.locations:
             canvas.draw_pose(loc.pose, TAUGHT_TARGET if loc.is_target else TAUGHT, length=0.12,
                              thickness=1)
@@ -41,4 +47,5 @@ def plot_run(world: WorldSpec, path: PathSpec, taught: TaughtMap,
             cv2.putText(canvas.image, label, (10 + 110 * i, canvas.image.shape[0] - 12),
                         cv2.FONT_HERSHEY_SIMPLEX, 0.5, color, 2, cv2.LINE_AA)
 
-    return draw_top_view(world, path.name, px_per_m, extra=[overlay])
+    return draw_top_view(world, path.name if path is not None else None, px_per_m,
+                         extra=[overlay])

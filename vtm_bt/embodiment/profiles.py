@@ -5,9 +5,9 @@ A tree file names leaves (``LookAround``, ``StepForward``...); the embodiment bi
 
 - Nao: a 10-view head scan (yaw -60..60 in 30-degree steps x pitch +-10), the full heading
   correction, 25 cm steps, front sonars (evade within 0.4 m), 45-degree exploring turns.
-- Pioneer: two fixed cameras (no look-around), fixed 5-degree turns with a +-5-degree dead band,
-  5 cm steps in a continuous loop, a range finder (evade within 0.5 m), 30-degree exploring
-  turns.
+- Pioneer: two fixed cameras (no look-around), fixed 5-degree turns with a +-5-degree dead band
+  (a correction beyond 45 degrees turned on the spot), 5 cm steps in a continuous loop, a
+  range finder (evade within 0.5 m), 30-degree exploring turns.
 
 The shipped trees set none of these, so that ``--embodiment`` changes them all; a parameter
 written in a tree file wins over the embodiment's.
@@ -25,6 +25,7 @@ from behaviours import (
     Detect,
     EstimateLocation,
     Explore,
+    FollowRoute,
     LookAround,
     ObstacleAvoid,
     StepForward,
@@ -64,13 +65,15 @@ class Embodiment:
 def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
               turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
               confirm: int, misses: int, properties: tuple[str, ...], prune: bool,
-              explore_turn: float) -> dict[str, LeafFactory]:
+              explore_turn: float, sharp_turn: float = 0.0) -> dict[str, LeafFactory]:
     return {
         "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
         "Detect": partial(Detect, forget_after=forget_after),
         "EstimateLocation": partial(EstimateLocation, prune=prune, properties=list(properties)),
         "AtTarget": partial(AtTarget, confirm=confirm, misses=misses),
-        "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band),
+        "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band,
+                                      sharp_turn=sharp_turn),
+        "FollowRoute": FollowRoute,
         "StepForward": partial(StepForward, step=step),
         "ObstacleAvoid": partial(ObstacleAvoid, range=avoid_range),
         "Explore": partial(Explore, turn=explore_turn),
@@ -93,6 +96,10 @@ beside the target (6 of 100 runs). Searching all locations every time reached al
 of the first 30); matching all of a path's models costs a few ms with one merged index. The
 Nao, estimating once per 25 cm step after a full look-around, keeps the thesis' pruning."""
 
+PIONEER_SHARP_TURN = 45.0
+"""Degrees: a larger correction is turned on the spot, not 5 degrees per 5 cm step (which
+needs about 0.9 m to come round a right angle): corners and junctions between paths."""
+
 EMBODIMENTS: dict[str, Embodiment] = {
     "nao": Embodiment("nao", NAO, NAO_YAWS, NAO_PITCHES, 0.25, _bindings(
         NAO_YAWS, NAO_PITCHES, step=0.25, turn_step=0.0, dead_band=0.0, forget_after=0.0,
@@ -101,7 +108,7 @@ EMBODIMENTS: dict[str, Embodiment] = {
     "pioneer": Embodiment("pioneer", PIONEER, (0.0,), (0.0,), 0.05, _bindings(
         (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
         avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES,
-        prune=PIONEER_PRUNE, explore_turn=30.0)),
+        prune=PIONEER_PRUNE, explore_turn=30.0, sharp_turn=PIONEER_SHARP_TURN)),
 }
 
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}

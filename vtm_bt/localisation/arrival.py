@@ -12,7 +12,7 @@ robot stands at the goal: odometry is locally accurate even when it has drifted 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,20 +63,31 @@ class ArrivalRule:
     toward ``confirm`` but their predictions vote, so that early false target estimates at the
     rim cannot stop the robot on their own. Any other estimate ends the streak.
 
+    With ``targets`` (a named place's locations, in a map of several paths) those are the
+    target locations, and the predictions run along each location's view heading: the way a
+    robot walks there on whichever route brought it, where its steering heading belongs to its
+    own path.
+
     Args:
         locations: the stored locations, indexed by ``Location.index``.
         confirm: target estimates needed in the streak.
         min_shared: objects each confirming estimate must share with its location.
         misses: consecutive non-target estimates that do not yet break the streak.
+        targets: the indices of the target locations (None: those flagged ``is_target``).
 
     Raises:
         ValueError: the locations hold no target.
     """
 
     def __init__(self, locations: Sequence[Location], confirm: int = 2, min_shared: int = 3,
-                 misses: int = 0) -> None:
-        self.poses = {loc.index: loc.pose for loc in locations}
-        self.goal = goal_point([loc for loc in locations if loc.is_target])
+                 misses: int = 0, targets: Collection[int] | None = None) -> None:
+        if targets is None:
+            self.targets = frozenset(loc.index for loc in locations if loc.is_target)
+            self.poses = {loc.index: loc.pose for loc in locations}
+        else:
+            self.targets = frozenset(targets)
+            self.poses = {loc.index: loc.view_pose for loc in locations}
+        self.goal = goal_point([loc for loc in locations if loc.index in self.targets])
         self.confirm = confirm
         self.min_shared = min_shared
         self.misses = misses
@@ -99,7 +110,7 @@ class ArrivalRule:
             self._last = odometry
         if estimate is not None and estimate is not self._seen:
             self._seen = estimate
-            if estimate.is_target and estimate.shared >= self.min_shared:
+            if estimate.location in self.targets and estimate.shared >= self.min_shared:
                 self._targets += 1
                 self._missed = 0
                 if self._last is None:

@@ -18,13 +18,16 @@ from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 
 
-def heading_correction(detections: Sequence[Detection], location: Location) -> float | None:
-    """Eq. 4.9 as a circular mean, plus the location's steering offset: the turn that faces
-    the robot as it was taught there (the mean), then along the location's steering heading.
+def heading_correction(detections: Sequence[Detection], location: Location,
+                       steer: float | None = None) -> float | None:
+    """Eq. 4.9 as a circular mean, plus the steering offset: the turn that faces the robot as
+    it was taught there (the mean), then along the steering heading.
 
     Args:
         detections: current detections (``body_x`` in radians, CCW positive).
         location: the estimated stored location.
+        steer: the heading to steer along from there, radians in the map frame (a route's,
+            ``route_plan``); None: the location's own (``pose.theta``, its path's).
 
     Returns:
         The counter-clockwise turn in radians, in [-pi, pi); None when no object is shared.
@@ -35,7 +38,9 @@ def heading_correction(detections: Sequence[Detection], location: Location) -> f
         return None
     angles = np.asarray(diffs, dtype=float)
     mean = math.atan2(float(np.sin(angles).mean()), float(np.cos(angles).mean()))
-    return wrap_angle(mean + location.steer_offset)
+    offset = location.steer_offset if steer is None else wrap_angle(steer
+                                                                     - location.view_heading)
+    return wrap_angle(mean + offset)
 
 
 def fixed_step_turn(correction: float, step: float, dead_band: float) -> float:
@@ -61,12 +66,14 @@ def fixed_step_turn(correction: float, step: float, dead_band: float) -> float:
 
 
 def turn_for(correction: float, step: float = 0.0, dead_band: float = 0.0,
-             max_turn: float = math.pi / 2) -> float:
+             max_turn: float = math.pi / 2, sharp: float = 0.0) -> float:
     """The turn an embodiment makes for a correction, radians counter-clockwise.
 
     ``step`` = 0 turns the full correction clipped to +-``max_turn`` (the Nao); ``step`` > 0
-    is ``fixed_step_turn`` (the Pioneer). All radians.
+    is ``fixed_step_turn`` (the Pioneer), except that a correction beyond ``sharp`` (> 0) is
+    turned in full on the spot, clipped likewise: a corner or a junction, where fixed steps
+    would need metres to come round. All radians.
     """
-    if step > 0.0:
+    if step > 0.0 and not (sharp > 0.0 and abs(wrap_angle(correction)) > sharp):
         return fixed_step_turn(correction, step, dead_band)
-    return max(-max_turn, min(max_turn, correction))
+    return max(-max_turn, min(max_turn, wrap_angle(correction)))

@@ -1,5 +1,10 @@
 """The taught map with its indexes: feature backend, one matcher index over every object model,
-the search space of the pruned estimate and, on first use, the bag of visual words.
+the search space of the pruned estimate and, on first use, the bag of visual words, the graph,
+the matcher index of each neighbourhood and the route planner of each goal.
+
+A map of one path prunes as section 5.3.2 (``pruning.SearchSpace``); a map of several paths
+searches by neighbourhood (``regions.RegionSearch``) and matches each neighbourhood's models in
+an index of their own, so that a frame costs what the neighbourhood holds, not the building.
 
 Built once per map (building the matcher index and fitting the vocabulary are the expensive
 parts) and handed to the leaves through ``BehaviourTree.setup(indexed_map=...)``. Nothing in
@@ -8,12 +13,17 @@ it changes while a tree runs, so one instance can serve run after run on the sam
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 
+import networkx as nx
 import numpy as np
 
 from vtm_bt.localisation.bag_of_words import BagOfWords
 from vtm_bt.localisation.pruning import SearchSpace
+from vtm_bt.localisation.regions import RegionSearch
+from vtm_bt.localisation.route_plan import RoutePlanner
+from vtm_bt.mapping.graph import build_graph
 from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.vision.features import FeatureBackend, backend_from_config
 from vtm_bt.vision.model_bank import ModelBank
@@ -26,8 +36,46 @@ class IndexedMap:
     taught: TaughtMap
     backend: FeatureBackend
     bank: ModelBank
-    search: SearchSpace
+    search: SearchSpace | RegionSearch
     _bag_of_words: BagOfWords | None = field(default=None, repr=False)
+    _graph: nx.DiGraph | None = field(default=None, repr=False)
+    _banks: dict[frozenset[int], ModelBank] = field(default_factory=dict, repr=False)
+    _planners: dict[str, RoutePlanner] = field(default_factory=dict, repr=False)
+
+    @property
+    def graph(self) -> nx.DiGraph:
+        """The map's topological graph (``mapping.graph``), built on first use."""
+        if self._graph is None:
+            self._graph = build_graph(self.taught)
+        return self._graph
+
+    def bank_for(self, subset: Collection[int] | None) -> ModelBank:
+        """The matcher index to search for ``subset`` of the models: a neighbourhood's own
+        (built on its first use, then kept) when ``subset`` is one, else the map's."""
+        if not isinstance(self.search, RegionSearch) or subset is None:
+            return self.bank
+        key = frozenset(subset)
+        if key not in self._banks:
+            if key not in self._neighbourhood_models:
+                return self.bank
+            self._banks[key] = ModelBank([self.taught.models[m] for m in sorted(key)],
+                                         binary=self.backend.binary)
+        return self._banks[key]
+
+    @property
+    def _neighbourhood_models(self) -> set[frozenset[int]]:
+        assert isinstance(self.search, RegionSearch)
+        return set(self.search.models.values())
+
+    def planner(self, goal: str) -> RoutePlanner:
+        """The routes to the named place (one Dijkstra per goal, kept).
+
+        Raises:
+            KeyError: the map has no such place (the message names those it has).
+        """
+        if goal not in self._planners:
+            self._planners[goal] = RoutePlanner(self.graph, self.taught.place(goal).locations)
+        return self._planners[goal]
 
     def bag_of_words(self) -> BagOfWords:
         """The bag-of-words baseline over this map (k-means fitted on first use: seconds).
@@ -46,5 +94,9 @@ class IndexedMap:
         """Index every object model of ``taught`` once."""
         backend = backend_from_config(taught.features)
         bank = ModelBank(taught.models, binary=backend.binary)
+        if len(taught.paths) == 1:
+            return cls(taught=taught, backend=backend, bank=bank,
+                       search=SearchSpace(taught.locations))
+        graph = build_graph(taught)
         return cls(taught=taught, backend=backend, bank=bank,
-                   search=SearchSpace(taught.locations))
+                   search=RegionSearch(taught.locations, graph), _graph=graph)

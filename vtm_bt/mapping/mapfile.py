@@ -10,7 +10,10 @@ Layout: a numpy ``.npz`` zip archive (written by ``numpy.savez``, read with
   (the heading it was taught facing; since version 2, version 1 maps were taught facing the
   pose's heading), its detections with every Detection field but the keypoints (body_x/body_y
   in degrees, centroid/box in px, covariances in px^2, time in s), and ``views``, the images
-  taught there: [{camera, yaw deg, pitch deg}] (since version 3)).
+  taught there: [{camera, yaw deg, pitch deg}] (since version 3), and ``path`` and ``room``
+  (its path's name, the world room it lies in or null; since version 4)), and ``places`` (per
+  named place: name, center [x, y], radius, locations [indices]; since version 4; older maps
+  have one place, the path's, around its target locations).
 - ``keypoints``: (N, 2) float32, the keypoints of all models one after the other (px).
 - ``descriptors``: (N, D) float32 or uint8, in the same order.
 - ``offsets``: (M + 1,) int64; model i owns rows ``offsets[i]:offsets[i + 1]``.
@@ -45,14 +48,15 @@ import numpy as np
 
 from vtm_bt.errors import InputError, VtmError
 from vtm_bt.geometry import Pose
-from vtm_bt.mapping.model import Location, TaughtMap
+from vtm_bt.mapping.model import Location, Place, TaughtMap, target_place
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.features import make_backend
 from vtm_bt.vision.model import FeatureConfig, ObjectModel, ViewFeatures
 
 MAP_FORMAT = "vtm-bt-map"
-MAP_VERSION = 3
+MAP_VERSION = 4
 VIEWS_SINCE = 3
+GRAPH_SINCE = 4
 
 _ZIP_MAGIC = b"PK\x03\x04"
 _ARRAYS = ("keypoints", "descriptors", "offsets")
@@ -92,10 +96,13 @@ def _header_out(taught: TaughtMap) -> dict[str, Any]:
                     "camera_yaw": math.degrees(m.camera_yaw)} for m in taught.models],
         "locations": [{"index": loc.index, "pose": _pose_out(loc.pose), "target": loc.is_target,
                        "view": math.degrees(loc.view_heading),
+                       "path": loc.path or taught.path, "room": loc.room,
                        "views": [{"camera": v.camera, "yaw": math.degrees(v.yaw),
                                   "pitch": math.degrees(v.pitch)} for v in loc.views],
                        "detections": [_detection_out(d) for d in loc.detections.values()]}
                       for loc in taught.locations],
+        "places": [{"name": p.name, "center": list(p.center), "radius": p.radius,
+                    "locations": list(p.locations)} for p in taught.places.values()],
     }
 
 
@@ -423,10 +430,38 @@ def _locations_in(h: _Header, header: dict[str, Any], models: int,
                 else None)
         views = _views_in(h, entry, where, arrays, first) if with_views else ()
         first += len(views)
+        path, room = h.get(header, "path", "a string"), None
+        if header["version"] >= GRAPH_SINCE:
+            path = h.get(entry, "path", "a string", where)
+            room = entry.get("room")
+            if room is not None and not isinstance(room, str):
+                raise h.fail(f"{where}.room", f"a string or null, found {room!r:.60}")
         locations.append(Location(index=i, pose=h.pose(entry, where),
                                   is_target=h.get(entry, "target", "true or false", where),
-                                  detections=detections, view=view, views=views))
+                                  detections=detections, view=view, views=views, path=path,
+                                  room=room))
     return tuple(locations)
+
+
+def _places_in(h: _Header, header: dict[str, Any], locations: tuple[Location, ...]
+               ) -> dict[str, Place]:
+    if header["version"] < GRAPH_SINCE:
+        place = target_place(header["path"], locations)
+        return {place.name: place} if place is not None else {}
+    places: dict[str, Place] = {}
+    for i, entry in enumerate(h.items(header, "places")):
+        where = f"places[{i}]"
+        name = h.get(entry, "name", "a string", where)
+        if name in places:
+            raise h.fail(f"{where}.name", f"a place name used once, {name!r} comes twice")
+        x, y = h.numbers(entry, "center", 2, where)
+        radius = h.get(entry, "radius", "a finite number", where)
+        members = h.get(entry, "locations", "a list", where)
+        if not all(_is_int(m) and 0 <= m < len(locations) for m in members):
+            raise h.fail(f"{where}.locations", f"location indices in 0..{len(locations) - 1}, "
+                                               f"found {members!r:.60}")
+        places[name] = Place(name, (float(x), float(y)), float(radius), tuple(members))
+    return places
 
 
 def load_map(path: str | Path) -> TaughtMap:
@@ -460,12 +495,14 @@ def load_map(path: str | Path) -> TaughtMap:
     entries = h.items(header, "models")
     _check_arrays(source, arrays, len(entries))
     models = _models_in(h, entries, arrays)
+    locations = _locations_in(h, header, len(models), arrays)
     return TaughtMap(
         world=h.get(header, "world", "a string"), path=h.get(header, "path", "a string"),
         embodiment=h.get(header, "embodiment", "a string"),
         features=FeatureConfig(name, dict(params)),
-        models=models, locations=_locations_in(h, header, len(models), arrays),
-        min_matches=h.get(header, "min_matches", "an integer"))
+        models=models, locations=locations,
+        min_matches=h.get(header, "min_matches", "an integer"),
+        places=_places_in(h, header, locations))
 
 
 # ----------------------------------------------------------------------------- summary
@@ -482,6 +519,7 @@ def map_summary(taught: TaughtMap) -> dict[str, Any]:
         "locations": len(taught.locations),
         "views": int(sum(len(loc.views) for loc in taught.locations)),
         "targets": len(taught.targets),
+        "places": len(taught.places),
         "detections_per_location": {
             "min": min(counts, default=0),
             "mean": float(np.mean(counts)) if counts else 0.0,

@@ -34,6 +34,7 @@ from vtm_bt.world.spec import (
     Landmark,
     Obstacle,
     PathSpec,
+    Room,
     Texture,
     Wall,
     WorldSpec,
@@ -332,7 +333,7 @@ class _Reader:
 
     def world(self, root: _Entry) -> WorldSpec:
         top = self.mapping(root, "", ("world", "start"),
-                           ("walls", "landmarks", "obstacles", "paths"))
+                           ("walls", "landmarks", "obstacles", "paths", "rooms", "places"))
         head = self.mapping(top["world"], "world", ("name", "size", "wall_height"),
                             ("seed", "lighting"))
         self.size = self.extent(head["size"], "world.size")
@@ -368,7 +369,31 @@ class _Reader:
                 name = self.string(_key(entry.value, key, entry.line), "paths")
                 paths[name] = self.path_spec(_entry(entry.value, key, entry.line),
                                              f"paths.{name}", name, world)
-        return dataclasses.replace(world, paths=paths)
+        rooms = tuple(Room(name, self.polygon(item, f"rooms.{name}"))
+                      for name, item in self.named(top, "rooms"))
+        places = {name: self.circle(item, f"places.{name}")
+                  for name, item in self.named(top, "places")}
+        return dataclasses.replace(world, paths=paths, rooms=rooms, places=places)
+
+    def named(self, top: dict[str, _Entry], key: str) -> list[tuple[str, _Entry]]:
+        """(name, entry) of the optional top-level mapping ``key`` of name -> value."""
+        if key not in top:
+            return []
+        entry = top[key]
+        if not isinstance(entry.value, dict) or len(entry.value) > MAX_ITEMS:
+            self.fail(entry, key, f"a mapping of at most {MAX_ITEMS} name -> value")
+        return [(self.string(_key(entry.value, name, entry.line), key),
+                 _entry(entry.value, name, entry.line)) for name in entry.value]
+
+    def polygon(self, entry: _Entry, path: str) -> np.ndarray:
+        """A room's outline: at least 3 [x, y] points inside the world, enclosing an area."""
+        points = self.points(entry, path, 3)
+        x, y = points[:, 0], points[:, 1]
+        area = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+        if abs(area) < MIN_SEGMENT_M:
+            self.fail(entry, path, "a polygon that encloses an area (these points lie on a "
+                                   "line)")
+        return points
 
     def surfaces(self, top: dict[str, _Entry], walls: tuple[Wall, ...],
                  landmarks: tuple[Landmark, ...], obstacles: tuple[Obstacle, ...]) -> None:

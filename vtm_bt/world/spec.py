@@ -111,6 +111,31 @@ class PathSpec:
 
 
 @dataclass(frozen=True)
+class Room:
+    """A named area of the floor (docs/worlds.md ``rooms``): a simple polygon, metres."""
+
+    name: str
+    polygon: np.ndarray  # (N, 2), N >= 3, not closed
+
+    def contains(self, x: float, y: float) -> bool:
+        """Whether (x, y) lies inside the polygon or on its edge (even-odd rule)."""
+        pts = self.polygon
+        inside = False
+        for (x1, y1), (x2, y2) in zip(pts, np.roll(pts, -1, axis=0), strict=True):
+            if _on_segment(x, y, x1, y1, x2, y2):
+                return True
+            if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+                inside = not inside
+        return inside
+
+
+def _on_segment(x: float, y: float, x1: float, y1: float, x2: float, y2: float) -> bool:
+    cross = (x2 - x1) * (y - y1) - (y2 - y1) * (x - x1)
+    return (abs(cross) <= 1e-9 and min(x1, x2) - 1e-9 <= x <= max(x1, x2) + 1e-9
+            and min(y1, y2) - 1e-9 <= y <= max(y1, y2) + 1e-9)
+
+
+@dataclass(frozen=True)
 class WorldSpec:
     """A validated world file."""
 
@@ -125,6 +150,12 @@ class WorldSpec:
     start: Pose
     paths: dict[str, PathSpec]
     source: Path | None = None  # the file it was loaded from
+    rooms: tuple[Room, ...] = ()
+    places: dict[str, Circle] = field(default_factory=dict)  # besides the paths' targets
+
+    def room_at(self, x: float, y: float) -> str | None:
+        """The name of the first room whose polygon holds (x, y) metres, or None."""
+        return next((room.name for room in self.rooms if room.contains(x, y)), None)
 
     def path(self, name: str | None = None) -> PathSpec:
         """The named path, or the only one when ``name`` is None.

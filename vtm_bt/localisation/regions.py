@@ -1,0 +1,84 @@
+"""Hierarchical search over a map of places: rooms and cells narrow what each estimate compares.
+
+The pruning of section 5.3.2 (``pruning.SearchSpace``: the L/4 locations nearest the last
+estimate) grows with the map: at building scale L/4 is hundreds of locations and their models.
+Here the locations are grouped once, at load, into *cells*: the locations of one room (the
+world's ``rooms``; a map without rooms has one) within one square of ``cell`` metres. The
+*neighbourhood* of a cell is the cell and every cell a graph edge joins it to (through a
+doorway, along a corridor, at a junction). After an estimate at location L the candidates are
+the locations of the neighbourhood of L's cell, and the models matched next are the models
+stored there: a bounded piece of the building, whatever its size. With no usable estimate, or
+when the coverage guard of ``pruning.PrunedChain`` breaks the chain, every location is compared.
+
+``RegionSearch`` has ``SearchSpace``'s interface, so ``PrunedChain`` drives either. Pure numpy
+and networkx: no I/O.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Sequence
+
+import networkx as nx
+
+from vtm_bt.localisation.estimate import Estimate
+from vtm_bt.mapping.model import Location
+
+CELL_M = 3.0
+"""Side of a cell, metres: a neighbourhood then spans about 9 m of corridor, one room and the
+rooms whose doors open onto it."""
+
+Cell = tuple[str, int, int]
+
+
+class RegionSearch:
+    """Candidates and models per neighbourhood of cells (see the module docstring).
+
+    Args:
+        locations: the map's locations (their ``room``; None: one room for all).
+        graph: the map's graph (``mapping.graph.build_graph``).
+        cell: side of a cell, metres.
+    """
+
+    def __init__(self, locations: Sequence[Location], graph: nx.DiGraph,
+                 cell: float = CELL_M) -> None:
+        if cell <= 0.0:
+            raise ValueError("cell must be > 0 metres")
+        self._locations = {loc.index: loc for loc in locations}
+        self.cell_of: dict[int, Cell] = {
+            loc.index: (loc.room or "", math.floor(loc.pose.x / cell),
+                        math.floor(loc.pose.y / cell)) for loc in locations}
+        members: dict[Cell, set[int]] = {}
+        for index, c in self.cell_of.items():
+            members.setdefault(c, set()).add(index)
+        touching: dict[Cell, set[Cell]] = {c: {c} for c in members}
+        for a, b in graph.edges():
+            touching[self.cell_of[a]].add(self.cell_of[b])
+            touching[self.cell_of[b]].add(self.cell_of[a])
+        self.neighbourhoods: dict[Cell, tuple[int, ...]] = {
+            c: tuple(sorted(set().union(*(members[n] for n in near))))
+            for c, near in touching.items()}
+        self.models: dict[Cell, frozenset[int]] = {
+            c: frozenset(m for i in near for m in self._locations[i].detections)
+            for c, near in self.neighbourhoods.items()}
+
+    def candidates(self, last: Estimate | None) -> list[int]:
+        """Location indices to compare: the neighbourhood of the last estimate's cell; every
+        location without one.
+
+        Raises:
+            ValueError: the estimate names a location that is not in this search space.
+        """
+        if last is None or last.location is None:
+            return sorted(self._locations)
+        if last.location not in self._locations:
+            raise ValueError(f"location {last.location} is not in the search space")
+        return list(self.neighbourhoods[self.cell_of[last.location]])
+
+    def objects(self, candidates: Collection[int]) -> frozenset[int]:
+        """Model ids stored at the given locations (a neighbourhood's: ``models``)."""
+        return frozenset(m for i in candidates for m in self._locations[i].detections)
+
+    def stored(self, index: int) -> int:
+        """How many objects location ``index`` stores."""
+        return len(self._locations[index].detections)
