@@ -106,6 +106,11 @@ def _experiment_options() -> argparse.ArgumentParser:
                    "cluster's workers need DIR too")
     e.add_argument("--record-failures", action="store_true",
                    help="with --record-dir: keep only the recordings of the runs that failed")
+    e.add_argument("--goals", choices=("random",), help="navigation over a map of every path "
+                   "(teach --all-paths): start anywhere on its graph, go to a random other "
+                   "place (default world: building)")
+    e.add_argument("--kidnap-after", type=positive_int, default=0, metavar="K",
+                   help="with --goals: teleport the robot to a random junction after K steps")
     e.add_argument("--json", help="write the result here")
     e.add_argument("--plot", help="write the figure here (.png, .svg or .pdf by the "
                    "extension); `experiment replot` redraws it from --json later")
@@ -190,6 +195,21 @@ def run_experiment(args: argparse.Namespace, pool: Pool) -> tuple[dict[str, Any]
     nav = {"world": world or "lounge", "path": path, "tree": args.tree, "max_steps": steps,
            "runs": runs, "baselines": parse_baselines(args.baselines),
            "record_dir": args.record_dir, "record_failures": args.record_failures, **common}
+    from vtm_bt.errors import InputError
+
+    if args.name == "navigation" and args.goals:
+        from vtm_bt.experiments import goals
+        from vtm_bt.experiments import navigation as m
+
+        if args.path or args.baselines != "none":
+            raise InputError("--goals", None, "no --path or --baselines with --goals (every "
+                             "path is taught; the baselines run on one path)")
+        return goals.goal_navigation(
+            world or "building", runs=runs, tree=args.tree, max_steps=args.max_steps,
+            record_dir=args.record_dir, record_failures=args.record_failures,
+            kidnap_after=args.kidnap_after, **common), m.table, m.plot
+    if args.goals or args.kidnap_after:
+        raise InputError("--goals", None, "--goals and --kidnap-after with navigation only")
     if args.name == "navigation":
         from vtm_bt.experiments import navigation as m
 

@@ -24,6 +24,8 @@ from vtm_bt.world.loader import load_world
 from vtm_bt.world.spec import PathSpec, WorldSpec
 
 DEFAULT_CACHE = Path.home() / ".cache" / "vtm-bt"
+ALL_PATHS_KEY = "all-paths"
+"""The path part of a cached map of every path of a world."""
 START_JITTER = math.radians(20.0)
 """Random starts face the route's first direction within +-20 degrees."""
 
@@ -94,12 +96,14 @@ def image_textures(world: WorldSpec) -> list[Path]:
 
 
 def cached_map(world: str | Path, path: str | None, embodiment: str, features: str,
-               cache: str | Path | None = None, quiet: bool = False) -> Path:
-    """The map file of a taught path, teaching it first when the cache has no valid copy.
+               cache: str | Path | None = None, quiet: bool = False,
+               all_paths: bool = False) -> Path:
+    """The map file of a taught path (or of all paths), teaching it first when the cache has
+    no valid copy.
 
     Args:
         world: world file or shipped world name.
-        path: the path's name (None: the world's only path).
+        path: the path's name (None: the world's only path, or all with ``all_paths``).
         embodiment: "nao" or "pioneer".
         features: feature backend name.
         cache: the cache folder (default ``~/.cache/vtm-bt``).
@@ -111,7 +115,7 @@ def cached_map(world: str | Path, path: str | None, embodiment: str, features: s
     world_file = resolve_world(world)
     spec = load_world(world_file)
     try:
-        path_name = spec.path(path).name
+        path_name = ALL_PATHS_KEY if all_paths else spec.path(path).name
     except KeyError as exc:
         raise InputError("--path", None, str(exc.args[0])) from None
     folder = Path(cache) if cache is not None else DEFAULT_CACHE
@@ -124,7 +128,8 @@ def cached_map(world: str | Path, path: str | None, embodiment: str, features: s
             return target
         except InputError:
             pass  # a stale or broken copy: teach again
-    teach_map(world_file, path_name, embodiment, features, target, quiet=quiet)
+    teach_map(world_file, None if all_paths else path_name, embodiment, features, target,
+              quiet=quiet, all_paths=all_paths)
     return target
 
 

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import cv2
+import networkx as nx
 import numpy as np
 
 from vtm_bt import shipped
@@ -94,6 +95,8 @@ class RunJob:
         baseline: a name from ``BASELINES`` ("": the thesis' method).
         record: the Rerun recording the worker writes of the run ("": none).
         record_failures: keep ``record`` only when the run failed.
+        goal: go to this place of a map of several paths ("": the path's target); a
+            kidnapping then puts the robot at a random junction (``junction_pose``).
     """
 
     run: int
@@ -108,6 +111,7 @@ class RunJob:
     baseline: str = ""
     record: str = ""
     record_failures: bool = False
+    goal: str = ""
 
 
 def recording_file(folder: str | Path | None, run: int, seed: int, *parts: str) -> str:
@@ -146,19 +150,53 @@ def kidnap_pose(world: WorldSpec, path: PathSpec, rng: np.random.Generator, radi
     raise ValueError(f"no free point within {radius} m of the route of {path.name!r}")
 
 
-class Kidnapper:
-    """An ``on_tick`` callback that teleports the robot once, after ``after`` steps."""
+def junction_pose(world: WorldSpec, taught: TaughtMap, graph: nx.DiGraph, goal: str,
+                  rng: np.random.Generator, margin: float, jitter: float = math.radians(20.0),
+                  tries: int = 10_000) -> Pose:
+    """A wrong turn: a random free pose within 0.15 m of a random junction location (one with
+    an edge to another path) outside the goal place, facing that location's view heading
+    within +-``jitter`` radians - down whichever path it belongs to.
 
-    def __init__(self, world: WorldSpec, path: PathSpec, after: int, radius: float, seed: int,
-                 margin: float) -> None:
+    Raises:
+        ValueError: the map has no junction, or no free point was found.
+    """
+    goal_locations = set(taught.place(goal).locations)
+    junctions = sorted({a for a, _, j in graph.edges(data="junction") if j} - goal_locations)
+    if not junctions:
+        raise ValueError("the map has no junction outside the goal")
+    free = free_space(world, margin)
+    for _ in range(tries):
+        loc = taught.locations[junctions[int(rng.integers(len(junctions)))]]
+        r, a = 0.15 * math.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * math.pi)
+        x, y = loc.pose.x + r * math.cos(a), loc.pose.y + r * math.sin(a)
+        if free(x, y):
+            return Pose(float(x), float(y),
+                        wrap_angle(loc.view_heading + rng.uniform(-jitter, jitter)))
+    raise ValueError("no free point near the junctions")
+
+
+class Kidnapper:
+    """An ``on_tick`` callback that teleports the robot once, after ``after`` steps, to a
+    random pose near the route (``kidnap_pose``) or, with ``to_junction`` = (taught map, its
+    graph, goal), at a random junction (``junction_pose``)."""
+
+    def __init__(self, world: WorldSpec, path: PathSpec | None, after: int, radius: float,
+                 seed: int, margin: float,
+                 to_junction: tuple[TaughtMap, nx.DiGraph, str] | None = None) -> None:
         self.world, self.path, self.after, self.radius = world, path, after, radius
         self.margin = margin
+        self.to_junction = to_junction
         self.rng = np.random.default_rng([seed, 7])
         self.to: Pose | None = None
 
     def __call__(self, session: Session) -> None:
         if self.to is None and session.steps >= self.after:
-            self.to = kidnap_pose(self.world, self.path, self.rng, self.radius, self.margin)
+            if self.to_junction is not None:
+                self.to = junction_pose(self.world, *self.to_junction, self.rng, self.margin)
+            else:
+                assert self.path is not None
+                self.to = kidnap_pose(self.world, self.path, self.rng, self.radius,
+                                      self.margin)
             session.driver.teleport(self.to)  # type: ignore[attr-defined]
 
 
@@ -170,14 +208,18 @@ def navigation_run(job: RunJob, payload: Payload) -> dict[str, Any]:
     taught = unpacked.index.taught
     kidnapper = None
     if job.kidnap_after > 0:
-        kidnapper = Kidnapper(world, world.path(taught.path), job.kidnap_after,
-                              job.kidnap_radius, job.seed,
-                              embodiment(job.embodiment).robot.radius + 0.05)
+        margin = embodiment(job.embodiment).robot.radius + 0.05
+        if job.goal:
+            kidnapper = Kidnapper(world, None, job.kidnap_after, job.kidnap_radius, job.seed,
+                                  margin, (taught, unpacked.index.graph, job.goal))
+        else:
+            kidnapper = Kidnapper(world, world.path(taught.path), job.kidnap_after,
+                                  job.kidnap_radius, job.seed, margin)
     report = run_tree(unpacked.tree, world, unpacked.index, embodiment_name=job.embodiment,
-                      start=job.start, seed=job.seed, max_steps=job.max_steps,
+                      start=job.start, seed=job.seed, max_steps=job.max_steps or None,
                       driver_options=dict(job.driver_options) or None, on_tick=kidnapper,
                       leaf_options=BASELINES[job.baseline] if job.baseline else None,
-                      record_file=job.record or None)
+                      record_file=job.record or None, goal=job.goal or None)
     recording: str | None = job.record or None
     if recording and job.record_failures and report["reached"]:
         Path(recording).unlink(missing_ok=True)
@@ -265,6 +307,8 @@ def run_detail(report: dict[str, Any], spacing: float, threshold: int | None) ->
             "start_pose": report["start_pose"], "final_pose": report["final_pose"],
             "distance_to_target_m": report["distance_to_target"],
             "recording": report.get("recording"),
+            **({"goal": report["goal"], "replans": report["replans"]} if "goal" in report
+               else {}),
             **({"kidnapped_to": report["kidnapped_to"]} if "kidnapped_to" in report else {})}
 
 

@@ -1,0 +1,131 @@
+"""Experiment 3 on a map of places: from anywhere on the graph to a random other place.
+
+``navigation --goals random``: every path of the world is taught into one map (``teach
+--all-paths``, cached); run r starts near a random location of the map (uniform over the
+locations, within 0.15 m of it, facing its view heading within +-20 degrees, clear of anything
+solid by the robot's radius + 5 cm) and goes to a random place (the world's ``places``, or
+every place of the map when the world names none) that does not hold that location and lies
+at least 1.5 m away. With ``kidnap_after`` = k the robot is teleported once, after k steps, to a
+random junction facing down one of its paths: a wrong turn, from which it must re-plan.
+
+The result has the shape of ``navigation.navigation``'s (its table and figure serve), with the
+goal and the re-plans of every run, and the graph's counts in the summary.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from vtm_bt import shipped
+from vtm_bt.embodiment.profiles import embodiment
+from vtm_bt.errors import InputError
+from vtm_bt.experiments.common import START_JITTER, cached_map, resolve_world
+from vtm_bt.experiments.navigation import (
+    ALPHA,
+    RunJob,
+    field_density,
+    min_matches,
+    navigation_run,
+    recording_file,
+    run_detail,
+    summarise,
+)
+from vtm_bt.experiments.parallel import Pool, run_jobs
+from vtm_bt.experiments.payload import pack
+from vtm_bt.geometry import Pose, wrap_angle
+from vtm_bt.mapping.graph import build_graph, junctions, spacing
+from vtm_bt.mapping.mapfile import load_map
+from vtm_bt.mapping.model import TaughtMap
+from vtm_bt.report import route_length
+from vtm_bt.world.free_space import free_space
+from vtm_bt.world.loader import load_world
+from vtm_bt.world.spec import WorldSpec
+
+GOAL_TREE = "go_to"
+MIN_GOAL_DISTANCE_M = 1.5
+START_RADIUS_M = 0.15
+
+
+def goal_places(world: WorldSpec, taught: TaughtMap) -> list[str]:
+    """The places runs may go to: the world's ``places`` (else all of the map's), each holding
+    at least one location, sorted by name."""
+    names = sorted(world.places) if world.places else sorted(taught.places)
+    return [n for n in names if n in taught.places and taught.places[n].locations]
+
+
+def graph_starts(world: WorldSpec, taught: TaughtMap, goals: list[str], count: int,
+                 seed: int, margin: float, tries: int = 100_000) -> list[tuple[Pose, str]]:
+    """(start pose, goal place) of ``count`` runs (see the module docstring).
+
+    Raises:
+        InputError: fewer than two places, or not enough free starts after ``tries`` draws.
+    """
+    if len(goals) < 2:
+        raise InputError(world.source or world.name, "places",
+                         f"at least two places to go between, found {goals}")
+    rng = np.random.default_rng(seed)
+    free = free_space(world, margin)
+    out: list[tuple[Pose, str]] = []
+    for _ in range(tries):
+        if len(out) == count:
+            return out
+        loc = taught.locations[int(rng.integers(len(taught.locations)))]
+        r, a = START_RADIUS_M * math.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * math.pi)
+        x, y = loc.pose.x + r * math.cos(a), loc.pose.y + r * math.sin(a)
+        heading = wrap_angle(loc.view_heading + rng.uniform(-START_JITTER, START_JITTER))
+        goal = goals[int(rng.integers(len(goals)))]
+        place = taught.places[goal]
+        if (free(x, y) and loc.index not in place.locations
+                and math.hypot(x - place.center[0], y - place.center[1]) >= MIN_GOAL_DISTANCE_M):
+            out.append((Pose(float(x), float(y), heading), goal))
+    raise InputError(world.source or world.name, "paths",
+                     f"{count} free starts near the map's locations; found {len(out)}")
+
+
+def goal_navigation(world: str = "building", embodiment_name: str = "nao", runs: int = 20,
+                    seed: int = 0, features: str = "orb", tree: str | None = None,
+                    max_steps: int | None = None, cache: str | None = None,
+                    workers: int | None = None, quiet: bool = False,
+                    executor: str | Pool = "processes", record_dir: str | None = None,
+                    record_failures: bool = False, kidnap_after: int = 0) -> dict[str, Any]:
+    """``runs`` runs between random start locations and goal places (run r: seed
+    ``seed + r``); ``max_steps`` None: three times the route's steps from the start, plus 20
+    (``jobs.goal_budget``). Returns the result (see the module docstring)."""
+    world_file = str(resolve_world(world))
+    spec = load_world(world_file)
+    map_file = str(cached_map(world_file, None, embodiment_name, features, cache, quiet,
+                              all_paths=True))
+    taught = load_map(map_file)
+    graph = build_graph(taught)
+    tree_file = shipped.resolve("trees", tree or GOAL_TREE, "--tree")
+    margin = embodiment(embodiment_name).robot.radius + 0.05
+    pairs = graph_starts(spec, taught, goal_places(spec, taught), runs, seed, margin)
+    threshold = min_matches(tree_file, embodiment_name)
+    jobs = [RunJob(r + 1, spec, embodiment_name, start, seed + r, max_steps or 0,
+                   kidnap_after=kidnap_after, goal=goal,
+                   record=recording_file(record_dir, r + 1, seed + r),
+                   record_failures=record_failures)
+            for r, (start, goal) in enumerate(pairs)]
+    reports = run_jobs(navigation_run, jobs, workers, f"navigation {spec.name} (goals)", quiet,
+                       executor=executor, shared=pack(map_file, spec, tree_file))
+    detail = [run_detail(r, spacing(taught), threshold) for r in reports]
+    main = summarise(detail)
+    summary = {"trained_objects": len(taught.models),
+               "vector_field_locations": len(taught.locations),
+               "target_locations": len(taught.targets),
+               "density_locations_per_m2": round(field_density(taught), 2),
+               "path_length_m": round(sum(route_length(spec.path(p)) for p in taught.paths), 1),
+               "paths": len(taught.paths), "places": len(taught.places),
+               "junction_edges": sum(junctions(graph).values()),
+               "convergence": main["rate"],
+               "mean_replans": round(float(np.mean([d["replans"] for d in detail])), 2),
+               **{k: main[k] for k in ("mean_steps_successful", "mean_sim_minutes_successful",
+                                       "mean_wall_seconds")}}
+    return {"experiment": "navigation", "goals": "random", "world": world_file,
+            "path": "(all paths)", "embodiment": embodiment_name, "tree": str(tree_file),
+            "seed": seed, "max_steps": max_steps, "kidnap_after": kidnap_after,
+            **{k: main[k] for k in ("runs", "successes", "rate", "ci_low", "ci_high")},
+            "alpha": ALPHA, "summary": summary, "runs_detail": detail, "baselines": {}}
