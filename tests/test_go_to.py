@@ -1,0 +1,119 @@
+"""Going to a named place, end to end: a small room with a path each way, taught into one map
+(``teach --all-paths``), its graph in ``map info``, FollowRoute tick by tick, ``run --goal``
+from the far end (a U-turn at a junction) and the errors around it."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from py_trees.common import Status
+
+from conftest import SMALL_WORLD_YAML
+from vtm_bt import keys
+from vtm_bt.cli import main
+from vtm_bt.errors import InputError
+from vtm_bt.geometry import Pose
+from vtm_bt.jobs import run_tree, teach_map
+from vtm_bt.mapping.mapfile import load_map
+from vtm_bt.mapping.model import ALL_PATHS
+
+TWO_WAYS = SMALL_WORLD_YAML + """\
+  back:
+    route: [[2.8, 1.5], [0.8, 1.5]]
+    field: {spacing: 0.4, width: 0.4, lookahead: 0.5}
+    target: {center: [0.8, 1.5], radius: 0.52}
+rooms:
+  west_half: [[0, 0], [2, 0], [2, 3], [0, 3]]
+  east_half: [[2, 0], [4, 0], [4, 3], [2, 3]]
+places:
+  window: {center: [1.6, 1.5], radius: 0.3}
+"""
+TREE = Path(__file__).resolve().parents[1] / "trees" / "go_to.yaml"
+
+
+@pytest.fixture(scope="module")
+def two_ways(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """The world file and its map of both paths, taught with the Nao and ORB (about 15 s)."""
+    folder = tmp_path_factory.mktemp("two_ways")
+    world = folder / "two_ways.yaml"
+    world.write_text(TWO_WAYS, encoding="utf-8")
+    teach_map(world, None, "nao", "orb", folder / "both.vtm", quiet=True, all_paths=True)
+    return world, folder / "both.vtm"
+
+
+def test_teaching_all_paths_makes_one_map_of_places(two_ways, capsys) -> None:
+    world, map_file = two_ways
+    taught = load_map(map_file)
+    assert taught.path == ALL_PATHS and taught.paths == ("straight", "back")
+    assert sorted(taught.places) == ["back", "straight", "window"]
+    window = taught.place("window")
+    assert window.locations and all(abs(taught.locations[i].pose.x - 1.6) <= 0.3
+                                    for i in window.locations)
+    assert {loc.room for loc in taught.locations} == {"west_half", "east_half"}
+    # one set of models for both paths: locations of either path store models of the other's
+    # images
+    first_back = next(loc.index for loc in taught.locations if loc.path == "back")
+    models_of = {p: {m for loc in taught.locations if loc.path == p for m in loc.detections}
+                 for p in taught.paths}
+    assert any(m >= first_back for m in models_of["straight"]) or \
+        models_of["straight"] & models_of["back"]
+    assert main(["map", "info", str(map_file), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    graph = info["graph"]
+    assert graph["paths"] == {"straight": 19, "back": 19}
+    assert graph["junctions"]["back <-> straight"] > 0
+    # all but a location or two at the field's rim, which share fewer than two objects with
+    # the other path's locations nearby and have nothing ahead on their own
+    assert all(p["reached_from"] >= 36 for p in graph["places"].values())
+    assert graph["spacing_m"] == pytest.approx(0.4)
+
+
+def test_follow_route_heads_back_along_the_other_path(two_ways, harness) -> None:
+    world, map_file = two_ways
+    tree = {"embodiment": "nao", "blackboard": {keys.GOAL: "back"},
+            "root": {"sequence": {"name": "Step", "memory": True, "children": [
+                {"LookAround": {}}, {"Detect": {}}, {"EstimateLocation": {"prune": True}},
+                {"FollowRoute": {}}]}}}
+    h = harness(tree, world, taught=load_map(map_file), start=Pose(2.6, 1.5, 0.0))
+    ticks = h.tick_until(lambda t: t.status("Step") != Status.RUNNING, max_ticks=400)
+    assert h.status("Step") == Status.SUCCESS and h.status("Step/FollowRoute") == \
+        Status.SUCCESS, f"after {ticks} ticks"
+    route = h.blackboard(keys.ROUTE)
+    taught = load_map(map_file)
+    assert route.location == h.blackboard(keys.ESTIMATE).location
+    assert route.route[-1] in taught.place("back").locations
+    assert abs(math.cos(route.heading)) > 0.7 and math.cos(route.heading) < 0  # west
+    assert route.replans == 0
+
+
+def test_run_goal_turns_round_and_stops_at_the_goal(two_ways, tmp_path, capsys) -> None:
+    world, map_file = two_ways
+    report = tmp_path / "r.json"
+    code = main(["run", str(TREE), "--world", str(world), "--map", str(map_file), "--goal",
+                 "back", "--start", "2.6,1.5,0", "--report", str(report)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert out.startswith("REACHED back: ")
+    result = json.loads(report.read_text())
+    assert result["reached"] and result["goal"] == "back"
+    assert result["distance_to_target"] <= 0.52
+    final = Pose(*result["final_pose"][:2], 0.0)
+    assert final.x < 1.4  # at the west end, not at the straight path's target
+
+
+def test_a_map_of_places_needs_a_known_goal(two_ways, tmp_path, capsys) -> None:
+    world, map_file = two_ways
+    with pytest.raises(InputError, match=r"--goal: a place to go to: this map holds 2 "
+                                         r"paths; its places are back, straight, window"):
+        run_tree(TREE, world, map_file)
+    with pytest.raises(InputError, match=r"--goal: the map has no place 'kitchen'; it has "
+                                         r"\['back', 'straight', 'window'\]"):
+        run_tree(TREE, world, map_file, goal="kitchen")
+    code = main(["teach", str(world), "--path", "back", "--all-paths", "-o",
+                 str(tmp_path / "x.vtm")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "either --path or --all-paths" in err
+    assert not (tmp_path / "x.vtm").exists()
