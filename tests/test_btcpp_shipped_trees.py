@@ -486,3 +486,9 @@ def test_shipped_trees_build_what_they_built(case: str) -> None:
 
 def test_the_snapshot_covers_every_shipped_tree() -> None:
     assert {case.split()[0] for case in SNAPSHOT} == {p.name for p in TREES.glob("*.yaml")}
+
+
+@pytest.mark.parametrize("embodiment", ["nao", "pioneer"])
+def test_the_xml_twin_of_go_to_builds_the_same_tree(embodiment: str) -> None:
+    xml = snapshot(load_tree(TREES / "go_to.xml", REGISTRIES, embodiment).root)
+    assert xml == SNAPSHOT[f"go_to.yaml {embodiment}"]
