@@ -1,0 +1,136 @@
+"""Benchmark: what a map of a whole building costs against the lounge's one path.
+
+    python benchmarks/building_scale.py --embodiment nao --json OUT
+
+Both maps come from the experiments' cache (taught first when missing: the building's every
+path, ``teach --all-paths``). In one process, as medians:
+
+- ``load_s``: reading the map file and indexing it (``load_map`` + ``IndexedMap.from_map``:
+  the merged matcher index, the graph, the neighbourhoods), median of ``--repeats``;
+- ``detect_ms``: Detect of one frame as a run does it after an estimate at a location: the
+  frame rendered at ``--locations`` seeded random locations of the map (the robot at the
+  location facing its view heading, every view of the embodiment's look-around), matched
+  against the models the pruned search keeps after an estimate there (the lounge: section
+  5.3.2's L/4 nearest locations in the map's one index; the building: the neighbourhood's
+  models in the neighbourhood's own index); median over frames of the median of
+  ``--repeats`` timings; and ``ratio`` building / lounge (target: at most 1.5);
+- ``detect_full_ms``: the same frames against every model (the first, global search);
+- ``run_rss_mb``: peak resident memory of a whole ``vtm-bt run trees/go_to.yaml --goal``
+  on the building in a fresh process (``os.wait4``; target: under 1 GB), and its wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vtm_bt.drivers.sim import SimDriver  # noqa: E402
+from vtm_bt.embodiment.profiles import embodiment  # noqa: E402
+from vtm_bt.experiments.common import cached_map  # noqa: E402
+from vtm_bt.localisation.estimate import Estimate  # noqa: E402
+from vtm_bt.localisation.indexed_map import IndexedMap  # noqa: E402
+from vtm_bt.mapping.mapfile import load_map  # noqa: E402
+from vtm_bt.teaching import go_to, look_around  # noqa: E402
+from vtm_bt.vision.detector import Detector  # noqa: E402
+from vtm_bt.world.loader import load_world  # noqa: E402
+
+
+def median_s(run, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
+                 repeats: int, seed: int) -> dict:
+    world = load_world(ROOT / "worlds" / f"{world_name}.yaml")
+    load = median_s(lambda: IndexedMap.from_map(load_map(map_file)), repeats)
+    indexed = IndexedMap.from_map(load_map(map_file))
+    emb = embodiment(emb_name)
+    driver = SimDriver(world, emb.robot, seed=seed)
+    rng = np.random.default_rng(seed)
+    chosen = rng.choice(len(indexed.taught.locations), size=locations, replace=False)
+    pruned, full = [], []
+    detector = Detector(indexed.backend, indexed.bank)
+    for index in sorted(int(i) for i in chosen):
+        loc = indexed.taught.locations[index]
+        go_to(driver, loc.view_pose)
+        estimate = Estimate(index, 0.0, loc.is_target, len(loc.detections), 0, "ok")
+        subset = indexed.search.objects(indexed.search.candidates(estimate))
+        bank = indexed.bank_for(subset)
+        for frame in look_around(driver, emb.views):
+            detector.bank = bank
+            pruned.append(median_s(lambda f=frame: detector.detect_and_describe(f, subset),
+                                   repeats))
+            detector.bank = indexed.bank
+            full.append(median_s(lambda f=frame: detector.detect_and_describe(f), repeats))
+    driver.close()
+    return {"map": str(map_file), "models": len(indexed.taught.models),
+            "locations": len(indexed.taught.locations), "load_s": round(load, 3),
+            "frames": len(pruned), "detect_ms": round(1000 * statistics.median(pruned), 2),
+            "detect_full_ms": round(1000 * statistics.median(full), 2)}
+
+
+def run_rss(map_file: Path, emb_name: str, goal: str, start: str) -> dict:
+    """Peak RSS (MB) and wall time of one whole run in a fresh process."""
+    with tempfile.TemporaryDirectory() as folder:
+        command = [sys.executable, "-m", "vtm_bt.cli", "run", str(ROOT / "trees" / "go_to.yaml"),
+                   "--world", str(ROOT / "worlds" / "building.yaml"), "--map", str(map_file),
+                   "--embodiment", emb_name, "--goal", goal, "--start", start,
+                   "--report", str(Path(folder) / "r.json")]
+        started = time.perf_counter()
+        process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, text=True,
+                                   env={**os.environ, "PYTHONPATH": str(ROOT)})
+        out = process.stdout.read()
+        _, _, usage = os.wait4(process.pid, 0)  # the child's own peak, kB on Linux
+        wall = time.perf_counter() - started
+        report = json.loads((Path(folder) / "r.json").read_text())
+    return {"goal": goal, "start": start, "result": out.strip().splitlines()[-1],
+            "reached": report["reached"], "wall_s": round(wall, 1),
+            "peak_rss_mb": round(usage.ru_maxrss / 1024, 1)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--embodiment", default="nao", choices=("nao", "pioneer"))
+    parser.add_argument("--locations", type=int, default=12,
+                        help="random locations of each map whose frames are timed")
+    parser.add_argument("--repeats", type=int, default=5, help="timings per frame and load")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--goal", default="kitchen", help="the building run's goal place")
+    parser.add_argument("--start", default="1.0,5.2,0", help="the building run's start pose")
+    parser.add_argument("--json", type=Path, help="write the results here")
+    args = parser.parse_args(argv)
+    lounge_map = cached_map("lounge", None, args.embodiment, "orb")
+    building_map = cached_map("building", None, args.embodiment, "orb", all_paths=True)
+    lounge = detect_costs("lounge", lounge_map, args.embodiment, args.locations, args.repeats,
+                          args.seed)
+    building = detect_costs("building", building_map, args.embodiment, args.locations,
+                            args.repeats, args.seed)
+    result = {"embodiment": args.embodiment, "lounge": lounge, "building": building,
+              "ratio": round(building["detect_ms"] / lounge["detect_ms"], 2),
+              "ratio_full": round(building["detect_full_ms"] / lounge["detect_full_ms"], 2),
+              "run": run_rss(building_map, args.embodiment, args.goal, args.start)}
+    print(json.dumps(result, indent=1))
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
