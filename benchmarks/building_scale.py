@@ -75,7 +75,7 @@ def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
         bank = indexed.bank_for(subset)
         for frame in look_around(driver, emb.views):
             detector.bank = bank
-            pruned.append(median_s(lambda f=frame: detector.detect_and_describe(f, subset),
+            pruned.append(median_s(lambda f=frame, s=subset: detector.detect_and_describe(f, s),
                                    repeats))
             detector.bank = indexed.bank
             full.append(median_s(lambda f=frame: detector.detect_and_describe(f), repeats))
