@@ -9,9 +9,9 @@ import math
 from pathlib import Path
 
 import pytest
+from conftest import SMALL_WORLD_YAML
 from py_trees.common import Status
 
-from conftest import SMALL_WORLD_YAML
 from vtm_bt import keys
 from vtm_bt.cli import main
 from vtm_bt.errors import InputError

@@ -8,8 +8,8 @@ import math
 from pathlib import Path
 
 import pytest
-
 from test_mapfile import make_map, rewrite
+
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.arrival import ArrivalRule
