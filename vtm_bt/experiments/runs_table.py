@@ -5,7 +5,8 @@ baseline's name), the study value (empty for navigation), the run number and its
 result's seed + run - 1, as the experiments seed them), success, steps, simulated minutes and
 wall seconds, the start and final poses (x, y in metres, heading in degrees), the distance to
 the target centre (m), the failure reason and the run's Rerun recording (the .rrd file, empty
-when none was kept: ``--record-dir``, ``--record-failures``).
+when none was kept: ``--record-dir``, ``--record-failures``), and going between places
+(``--goals``) the run's goal and re-plans (empty otherwise).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ RUN_EXPERIMENTS = ("navigation", "occlusion", "lighting", "moving-obstacles", "k
 
 COLUMNS = ("method", "value", "run", "seed", "success", "steps", "sim_minutes", "wall_seconds",
            "start_x", "start_y", "start_deg", "final_x", "final_y", "final_deg",
-           "distance_to_target_m", "failure", "recording")
+           "distance_to_target_m", "failure", "recording", "goal", "replans")
 
 
 def _groups(result: dict[str, Any]) -> Iterator[tuple[str, str, list[dict[str, Any]]]]:
@@ -53,7 +54,8 @@ def runs_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
                 "start_x": start[0], "start_y": start[1], "start_deg": start[2],
                 "final_x": final[0], "final_y": final[1], "final_deg": final[2],
                 "distance_to_target_m": run.get("distance_to_target_m"),
-                "failure": run.get("failure") or "", "recording": run.get("recording") or ""})
+                "failure": run.get("failure") or "", "recording": run.get("recording") or "",
+                "goal": run.get("goal") or "", "replans": run.get("replans", "")})
     return rows
 
 
