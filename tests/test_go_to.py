@@ -8,6 +8,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import SMALL_WORLD_YAML
 from py_trees.common import Status
@@ -15,10 +16,15 @@ from py_trees.common import Status
 from vtm_bt import keys
 from vtm_bt.cli import main
 from vtm_bt.errors import InputError
-from vtm_bt.geometry import Pose
+from vtm_bt.experiments.goals import goal_places, graph_starts
+from vtm_bt.experiments.navigation import junction_pose
+from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.jobs import run_tree, teach_map
+from vtm_bt.mapping.graph import build_graph
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import ALL_PATHS
+from vtm_bt.world.free_space import free_space
+from vtm_bt.world.loader import load_world
 
 TWO_WAYS = SMALL_WORLD_YAML + """\
   back:
@@ -117,3 +123,36 @@ def test_a_map_of_places_needs_a_known_goal(two_ways, tmp_path, capsys) -> None:
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "either --path or --all-paths" in err
     assert not (tmp_path / "x.vtm").exists()
+
+
+def test_random_goals_start_near_locations_and_go_elsewhere(two_ways) -> None:
+    world_file, map_file = two_ways
+    world, taught = load_world(world_file), load_map(map_file)
+    goals = goal_places(world, taught)
+    assert goals == ["window"]  # the world's places: only one, so every path's is not used
+    with pytest.raises(InputError, match="at least two places to go between"):
+        graph_starts(world, taught, goals, 5, 0, 0.21)
+    everything = sorted(taught.places)
+    pairs = graph_starts(world, taught, everything, 30, 3, 0.21)
+    assert pairs == graph_starts(world, taught, everything, 30, 3, 0.21)  # seeded
+    assert len({goal for _, goal in pairs}) == 3
+    free = free_space(world, 0.21)
+    for start, goal in pairs:
+        place = taught.place(goal)
+        nearest = min(taught.locations, key=lambda loc: start.distance_to(loc.pose))
+        assert start.distance_to(nearest.pose) <= 0.15 + 1e-9 and free(start.x, start.y)
+        assert math.hypot(start.x - place.center[0], start.y - place.center[1]) >= 1.5
+
+
+def test_a_wrong_turn_puts_the_robot_at_a_junction(two_ways) -> None:
+    world_file, map_file = two_ways
+    world, taught = load_world(world_file), load_map(map_file)
+    graph = build_graph(taught)
+    rng = np.random.default_rng(0)
+    goal = set(taught.place("back").locations)
+    junctions = {a for a, _, j in graph.edges(data="junction") if j} - goal
+    for _ in range(10):
+        pose = junction_pose(world, taught, graph, "back", rng, 0.21)
+        assert any(pose.distance_to(taught.locations[j].pose) <= 0.15 + 1e-9
+                   and abs(wrap_angle(pose.theta - taught.locations[j].view_heading))
+                   <= math.radians(20) + 1e-9 for j in junctions)

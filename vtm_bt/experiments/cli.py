@@ -208,8 +208,21 @@ def run_experiment(args: argparse.Namespace, pool: Pool) -> tuple[dict[str, Any]
             world or "building", runs=runs, tree=args.tree, max_steps=args.max_steps,
             record_dir=args.record_dir, record_failures=args.record_failures,
             kidnap_after=args.kidnap_after, **common), m.table, m.plot
-    if args.goals or args.kidnap_after:
-        raise InputError("--goals", None, "--goals and --kidnap-after with navigation only")
+    if args.kidnap_after and not (args.name == "navigation" and args.goals):
+        raise InputError("--kidnap-after", None, "with navigation --goals only (the kidnapped "
+                         "study sets its own)")
+    if args.goals:
+        from vtm_bt.experiments import goals
+        from vtm_bt.experiments import studies as m
+
+        if args.name not in goals.GOAL_STUDIES or args.path or args.baselines != "none":
+            raise InputError("--goals", None, f"navigation or a study of "
+                             f"{', '.join(goals.GOAL_STUDIES)}, without --path or --baselines")
+        return goals.goal_study(args.name, world or "building", runs=runs, tree=args.tree,
+                                values=_values(args.values), max_steps=args.max_steps,
+                                mode=args.mode, record_dir=args.record_dir,
+                                record_failures=args.record_failures, **common), \
+            m.table, m.plot
     if args.name == "navigation":
         from vtm_bt.experiments import navigation as m
 

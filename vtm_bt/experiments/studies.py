@@ -178,7 +178,7 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
                        executor=executor, shared=setup.payload)
     spacing = location_spacing(setup.taught, setup.path)
     per_value = len(values) * runs
-    curves = {m: _curve([run_detail(r, spacing, threshold)
+    curves = {m: study_curve([run_detail(r, spacing, threshold)
                          for r in reports[k * per_value:(k + 1) * per_value]], values, runs)
               for k, m in enumerate(methods)}
     main = curves.pop("")
@@ -189,7 +189,7 @@ def study(name: str, world: str = "lounge", embodiment_name: str = "nao", runs: 
             "baselines": {m: {"leaf_options": BASELINES[m], **c} for m, c in curves.items()}}
 
 
-def _curve(rows: list[dict[str, Any]], values: tuple[float, ...], runs: int
+def study_curve(rows: list[dict[str, Any]], values: tuple[float, ...], runs: int
            ) -> dict[str, Any]:
     """Rates, limits and successes per value, and the runs of each value."""
     curve: dict[str, Any] = {"rates": [], "ci_low": [], "ci_high": [], "successes": [],
