@@ -81,6 +81,7 @@ class ArrivalRule:
 
     def __init__(self, locations: Sequence[Location], confirm: int = 2, min_shared: int = 3,
                  misses: int = 0, targets: Collection[int] | None = None) -> None:
+        self.place = targets is not None
         if targets is None:
             self.targets = frozenset(loc.index for loc in locations if loc.is_target)
             self.poses = {loc.index: loc.pose for loc in locations}
@@ -110,7 +111,8 @@ class ArrivalRule:
             self._last = odometry
         if estimate is not None and estimate is not self._seen:
             self._seen = estimate
-            if estimate.location in self.targets and estimate.shared >= self.min_shared:
+            at_target = estimate.location in self.targets if self.place else estimate.is_target
+            if at_target and estimate.shared >= self.min_shared:
                 self._targets += 1
                 self._missed = 0
                 if self._last is None:
