@@ -82,12 +82,12 @@ landmarks:
     top: 1.5
     texture: {kind: procedural, seed: 503}
   - name: kitchen_door_sign
-    segment: [[3.1, 4.31], [3.5, 4.31]]
+    segment: [[3.15, 4.31], [3.55, 4.31]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 504}
   - name: kitchen_room_number
-    segment: [[1.1, 4.31], [1.5, 4.31]]
+    segment: [[1.05, 4.31], [1.45, 4.31]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 505}
@@ -97,12 +97,12 @@ landmarks:
     top: 1.6
     texture: {kind: procedural, seed: 506}
   - name: copy_room_door_sign
-    segment: [[8.8, 4.31], [9.2, 4.31]]
+    segment: [[8.85, 4.31], [9.25, 4.31]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 507}
   - name: copy_room_room_number
-    segment: [[6.8, 4.31], [7.2, 4.31]]
+    segment: [[6.75, 4.31], [7.15, 4.31]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 508}
@@ -112,12 +112,12 @@ landmarks:
     top: 1.6
     texture: {kind: procedural, seed: 509}
   - name: meeting_room_door_sign
-    segment: [[14.4, 4.31], [14.8, 4.31]]
+    segment: [[14.45, 4.31], [14.85, 4.31]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 510}
   - name: meeting_room_room_number
-    segment: [[12.4, 4.31], [12.8, 4.31]]
+    segment: [[12.35, 4.31], [12.75, 4.31]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 511}
@@ -127,12 +127,12 @@ landmarks:
     top: 1.6
     texture: {kind: procedural, seed: 512}
   - name: office_door_sign
-    segment: [[5.2, 6.69], [5.6, 6.69]]
+    segment: [[5.25, 6.69], [5.65, 6.69]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 513}
   - name: office_room_number
-    segment: [[3.2, 6.69], [3.6, 6.69]]
+    segment: [[3.15, 6.69], [3.55, 6.69]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 514}
@@ -142,12 +142,12 @@ landmarks:
     top: 1.6
     texture: {kind: procedural, seed: 515}
   - name: lab_door_sign
-    segment: [[10.8, 6.69], [11.2, 6.69]]
+    segment: [[10.85, 6.69], [11.25, 6.69]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 516}
   - name: lab_room_number
-    segment: [[8.8, 6.69], [9.2, 6.69]]
+    segment: [[8.75, 6.69], [9.15, 6.69]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 517}
@@ -157,12 +157,12 @@ landmarks:
     top: 1.6
     texture: {kind: procedural, seed: 518}
   - name: library_door_sign
-    segment: [[16.5, 6.69], [16.9, 6.69]]
+    segment: [[16.55, 6.69], [16.95, 6.69]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 519}
   - name: library_room_number
-    segment: [[14.5, 6.69], [14.9, 6.69]]
+    segment: [[14.45, 6.69], [14.85, 6.69]]
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 520}
@@ -172,12 +172,12 @@ landmarks:
     top: 1.6
     texture: {kind: procedural, seed: 521}
   - name: corridor_south_notice_board_1
-    segment: [[5.425, 4.31], [6.325, 4.31]]
+    segment: [[5.4, 4.31], [6.3, 4.31]]
     bottom: 0.4
     top: 1.5
     texture: {kind: procedural, seed: 522}
   - name: corridor_south_poster_2
-    segment: [[11.075, 4.31], [11.875, 4.31]]
+    segment: [[11.05, 4.31], [11.85, 4.31]]
     bottom: 0.3
     top: 1.3
     texture: {kind: procedural, seed: 523}
@@ -192,12 +192,12 @@ landmarks:
     top: 1.4
     texture: {kind: procedural, seed: 525}
   - name: corridor_north_event_poster_2
-    segment: [[6.175, 6.69], [6.875, 6.69]]
+    segment: [[6.2, 6.69], [6.9, 6.69]]
     bottom: 0.3
     top: 1.2
     texture: {kind: procedural, seed: 526}
   - name: corridor_north_notice_board_3
-    segment: [[11.675, 6.69], [12.575, 6.69]]
+    segment: [[11.7, 6.69], [12.6, 6.69]]
     bottom: 0.4
     top: 1.5
     texture: {kind: procedural, seed: 527}
