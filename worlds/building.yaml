@@ -1,6 +1,7 @@
 # An office floor for multi-path navigation (a topological graph of taught paths): one straight
 # corridor, 17 m x 2.4 m (x 0.5-17.5, y 4.3-6.7, centre line y = 5.5), with three rooms off each
-# side, each 5.6-5.7 m x 3.8 m and entered through a 1.4 m doorway in the corridor wall.
+# side, each 5.6-5.7 m x 3.8 m and entered through a doorway in the corridor wall: a 1.5 m gap
+# between two textured door-frame posts (boxes 6 cm x 24 cm, 2.1 m tall), 1.38 m clear.
 # South side (y 0.5-4.3), west to east: kitchen (door x 2.3), copy_room (door x 8), meeting_room (door x 13.6).
 # North side (y 6.7-10.5), west to east: office (door x 4.4), lab (door x 10), library (door x 15.7).
 # The doors of the two sides are staggered, so every room has its own door front D_R = (door x, 5.5).
@@ -10,8 +11,10 @@
 # fire extinguisher signs about every 1.3 m at 0.3-1.6 m; beside every doorway a name plate
 # (east of the door) and a room number plate (west of it), 0.4 m wide at 0.8-1.5 m, and across
 # the corridor from every door a board at 0.3-1.6 m (what a robot leaving the room faces).
+# The door-frame posts give the doorways depth (near, vertical, textured edges), so a robot
+# passing through them can tell a sideways drift from a turn.
 # End walls: the stairwell door and a floor plan (west), the fire exit and its sign (east).
-# 76 landmarks, each with its own procedural seed (500-575).
+# 88 landmarks, each with its own procedural seed (500-587).
 # Paths (all fields spacing 0.32, width 0.45, lookahead 0.6; 14 paths, 79.0 m of route):
 #   corridor_east / corridor_west: along the centre line between the west end (1.2, 5.5) and
 #     the east end (16.8, 5.5), 15.6 m each, one shared lane: the door fronts lie on it, both
@@ -33,22 +36,22 @@ walls:
   - points: [[0.5, 0.5], [17.5, 0.5], [17.5, 10.5], [0.5, 10.5], [0.5, 0.5]]
     texture: {kind: plain, shade: 222}
   # south corridor wall, broken by the doorways
-  - points: [[0.5, 4.3], [1.6, 4.3]]
+  - points: [[0.5, 4.3], [1.55, 4.3]]
     texture: {kind: plain, shade: 222}
-  - points: [[3.0, 4.3], [7.3, 4.3]]
+  - points: [[3.05, 4.3], [7.25, 4.3]]
     texture: {kind: plain, shade: 222}
-  - points: [[8.7, 4.3], [12.9, 4.3]]
+  - points: [[8.75, 4.3], [12.85, 4.3]]
     texture: {kind: plain, shade: 222}
-  - points: [[14.3, 4.3], [17.5, 4.3]]
+  - points: [[14.35, 4.3], [17.5, 4.3]]
     texture: {kind: plain, shade: 222}
   # north corridor wall, broken by the doorways
-  - points: [[0.5, 6.7], [3.7, 6.7]]
+  - points: [[0.5, 6.7], [3.65, 6.7]]
     texture: {kind: plain, shade: 222}
-  - points: [[5.1, 6.7], [9.3, 6.7]]
+  - points: [[5.15, 6.7], [9.25, 6.7]]
     texture: {kind: plain, shade: 222}
-  - points: [[10.7, 6.7], [15.0, 6.7]]
+  - points: [[10.75, 6.7], [14.95, 6.7]]
     texture: {kind: plain, shade: 222}
-  - points: [[16.4, 6.7], [17.5, 6.7]]
+  - points: [[16.45, 6.7], [17.5, 6.7]]
     texture: {kind: plain, shade: 222}
   # walls between the rooms
   - points: [[6.2, 0.5], [6.2, 4.3]]
@@ -91,338 +94,386 @@ landmarks:
     bottom: 0.8
     top: 1.5
     texture: {kind: procedural, seed: 505}
+  - name: kitchen_door_frame_east
+    box: {center: [3.02, 4.3], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 506}
+  - name: kitchen_door_frame_west
+    box: {center: [1.58, 4.3], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 507}
   - name: kitchen_opposite_board
     segment: [[1.75, 6.69], [2.85, 6.69]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 506}
+    texture: {kind: procedural, seed: 508}
   - name: copy_room_door_sign
     segment: [[8.85, 4.31], [9.25, 4.31]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 507}
+    texture: {kind: procedural, seed: 509}
   - name: copy_room_room_number
     segment: [[6.75, 4.31], [7.15, 4.31]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 508}
+    texture: {kind: procedural, seed: 510}
+  - name: copy_room_door_frame_east
+    box: {center: [8.72, 4.3], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 511}
+  - name: copy_room_door_frame_west
+    box: {center: [7.28, 4.3], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 512}
   - name: copy_room_opposite_board
     segment: [[7.45, 6.69], [8.55, 6.69]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 509}
+    texture: {kind: procedural, seed: 513}
   - name: meeting_room_door_sign
     segment: [[14.45, 4.31], [14.85, 4.31]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 510}
+    texture: {kind: procedural, seed: 514}
   - name: meeting_room_room_number
     segment: [[12.35, 4.31], [12.75, 4.31]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 511}
+    texture: {kind: procedural, seed: 515}
+  - name: meeting_room_door_frame_east
+    box: {center: [14.32, 4.3], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 516}
+  - name: meeting_room_door_frame_west
+    box: {center: [12.88, 4.3], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 517}
   - name: meeting_room_opposite_board
     segment: [[13.05, 6.69], [14.15, 6.69]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 512}
+    texture: {kind: procedural, seed: 518}
   - name: office_door_sign
     segment: [[5.25, 6.69], [5.65, 6.69]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 513}
+    texture: {kind: procedural, seed: 519}
   - name: office_room_number
     segment: [[3.15, 6.69], [3.55, 6.69]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 514}
+    texture: {kind: procedural, seed: 520}
+  - name: office_door_frame_east
+    box: {center: [5.12, 6.7], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 521}
+  - name: office_door_frame_west
+    box: {center: [3.68, 6.7], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 522}
   - name: office_opposite_board
     segment: [[3.85, 4.31], [4.95, 4.31]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 515}
+    texture: {kind: procedural, seed: 523}
   - name: lab_door_sign
     segment: [[10.85, 6.69], [11.25, 6.69]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 516}
+    texture: {kind: procedural, seed: 524}
   - name: lab_room_number
     segment: [[8.75, 6.69], [9.15, 6.69]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 517}
+    texture: {kind: procedural, seed: 525}
+  - name: lab_door_frame_east
+    box: {center: [10.72, 6.7], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 526}
+  - name: lab_door_frame_west
+    box: {center: [9.28, 6.7], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 527}
   - name: lab_opposite_board
     segment: [[9.45, 4.31], [10.55, 4.31]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 518}
+    texture: {kind: procedural, seed: 528}
   - name: library_door_sign
     segment: [[16.55, 6.69], [16.95, 6.69]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 519}
+    texture: {kind: procedural, seed: 529}
   - name: library_room_number
     segment: [[14.45, 6.69], [14.85, 6.69]]
     bottom: 0.8
     top: 1.5
-    texture: {kind: procedural, seed: 520}
+    texture: {kind: procedural, seed: 530}
+  - name: library_door_frame_east
+    box: {center: [16.42, 6.7], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 531}
+  - name: library_door_frame_west
+    box: {center: [14.98, 6.7], size: [0.06, 0.24], angle: 0}
+    height: 2.1
+    texture: {kind: procedural, seed: 532}
   - name: library_opposite_board
     segment: [[15.15, 4.31], [16.25, 4.31]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 521}
+    texture: {kind: procedural, seed: 533}
   - name: corridor_south_notice_board_1
     segment: [[5.4, 4.31], [6.3, 4.31]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 522}
+    texture: {kind: procedural, seed: 534}
   - name: corridor_south_poster_2
     segment: [[11.05, 4.31], [11.85, 4.31]]
     bottom: 0.3
     top: 1.3
-    texture: {kind: procedural, seed: 523}
+    texture: {kind: procedural, seed: 535}
   - name: corridor_south_fire_extinguisher_sign_3
     segment: [[16.66, 4.31], [17.16, 4.31]]
     bottom: 0.5
     top: 1.6
-    texture: {kind: procedural, seed: 524}
+    texture: {kind: procedural, seed: 536}
   - name: corridor_north_art_print_1
     segment: [[0.69, 6.69], [1.49, 6.69]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 525}
+    texture: {kind: procedural, seed: 537}
   - name: corridor_north_event_poster_2
     segment: [[6.2, 6.69], [6.9, 6.69]]
     bottom: 0.3
     top: 1.2
-    texture: {kind: procedural, seed: 526}
+    texture: {kind: procedural, seed: 538}
   - name: corridor_north_notice_board_3
     segment: [[11.7, 6.69], [12.6, 6.69]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 527}
+    texture: {kind: procedural, seed: 539}
   # kitchen (south side, x 0.5-6.2)
   - name: kitchen_cupboard
     box: {center: [0.75, 2.3], size: [0.45, 1.3], angle: 0}
     height: 1.1
-    texture: {kind: procedural, seed: 528}
+    texture: {kind: procedural, seed: 540}
   - name: kitchen_counter
     box: {center: [1.25, 0.85], size: [1.1, 0.6], angle: 0}
     height: 0.9
-    texture: {kind: procedural, seed: 529}
+    texture: {kind: procedural, seed: 541}
   - name: kitchen_table
     box: {center: [5.45, 1.9], size: [0.9, 1.3], angle: 0}
     height: 0.75
-    texture: {kind: procedural, seed: 530}
+    texture: {kind: procedural, seed: 542}
   - name: kitchen_fridge
     box: {center: [5.75, 3.8], size: [0.7, 0.7], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 531}
+    texture: {kind: procedural, seed: 543}
   - name: kitchen_menu_board
     segment: [[2.8, 0.51], [4.2, 0.51]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 532}
+    texture: {kind: procedural, seed: 544}
   - name: kitchen_calendar
     segment: [[6.19, 3.3], [6.19, 2.3]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 533}
+    texture: {kind: procedural, seed: 545}
   - name: kitchen_clock_poster
     segment: [[0.51, 3.4], [0.51, 2.7]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 534}
+    texture: {kind: procedural, seed: 546}
   - name: kitchen_rota
     segment: [[0.65, 4.29], [1.45, 4.29]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 535}
+    texture: {kind: procedural, seed: 547}
   # copy_room (south side, x 6.2-11.8)
   - name: copy_room_paper_shelf
     box: {center: [6.45, 2.3], size: [0.4, 1.2], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 536}
+    texture: {kind: procedural, seed: 548}
   - name: copy_room_shredder
     box: {center: [6.8, 0.8], size: [0.8, 0.5], angle: 0}
     height: 0.8
-    texture: {kind: procedural, seed: 537}
+    texture: {kind: procedural, seed: 549}
   - name: copy_room_copier
     box: {center: [11.05, 1.9], size: [0.8, 1.1], angle: 0}
     height: 1.0
-    texture: {kind: procedural, seed: 538}
+    texture: {kind: procedural, seed: 550}
   - name: copy_room_toner_cabinet
     box: {center: [11.4, 3.85], size: [0.6, 0.6], angle: 0}
     height: 1.1
-    texture: {kind: procedural, seed: 539}
+    texture: {kind: procedural, seed: 551}
   - name: copy_room_printer_guide
     segment: [[8.6, 0.51], [9.8, 0.51]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 540}
+    texture: {kind: procedural, seed: 552}
   - name: copy_room_safety_poster
     segment: [[11.79, 3.3], [11.79, 2.4]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 541}
+    texture: {kind: procedural, seed: 553}
   - name: copy_room_paper_sizes
     segment: [[6.21, 3.4], [6.21, 2.7]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 542}
+    texture: {kind: procedural, seed: 554}
   - name: copy_room_queue_notice
     segment: [[6.35, 4.29], [7.15, 4.29]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 543}
+    texture: {kind: procedural, seed: 555}
   # meeting_room (south side, x 11.8-17.5)
   - name: meeting_room_sideboard
     box: {center: [12.05, 2.3], size: [0.45, 1.4], angle: 0}
     height: 0.9
-    texture: {kind: procedural, seed: 544}
+    texture: {kind: procedural, seed: 556}
   - name: meeting_room_plant
     box: {center: [12.25, 0.8], size: [0.5, 0.5], angle: 0}
     height: 1.1
-    texture: {kind: procedural, seed: 545}
+    texture: {kind: procedural, seed: 557}
   - name: meeting_room_meeting_table
     box: {center: [16.75, 1.9], size: [1.0, 1.6], angle: 0}
     height: 0.75
-    texture: {kind: procedural, seed: 546}
+    texture: {kind: procedural, seed: 558}
   - name: meeting_room_projector_cart
     box: {center: [17.1, 3.85], size: [0.6, 0.6], angle: 0}
     height: 1.0
-    texture: {kind: procedural, seed: 547}
+    texture: {kind: procedural, seed: 559}
   - name: meeting_room_whiteboard
     segment: [[14.0, 0.51], [15.6, 0.51]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 548}
+    texture: {kind: procedural, seed: 560}
   - name: meeting_room_screen
     segment: [[17.49, 3.3], [17.49, 2.2]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 549}
+    texture: {kind: procedural, seed: 561}
   - name: meeting_room_agenda_board
     segment: [[11.81, 3.4], [11.81, 2.6]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 550}
+    texture: {kind: procedural, seed: 562}
   - name: meeting_room_booking_sheet
     segment: [[11.95, 4.29], [12.65, 4.29]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 551}
+    texture: {kind: procedural, seed: 563}
   # office (north side, x 0.5-6.2)
   - name: office_filing_cabinet
     box: {center: [5.95, 8.7], size: [0.45, 1.0], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 552}
+    texture: {kind: procedural, seed: 564}
   - name: office_bookcase
     box: {center: [5.5, 10.25], size: [1.0, 0.4], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 553}
+    texture: {kind: procedural, seed: 565}
   - name: office_desk
     box: {center: [1.25, 9.1], size: [0.8, 1.4], angle: 0}
     height: 0.75
-    texture: {kind: procedural, seed: 554}
+    texture: {kind: procedural, seed: 566}
   - name: office_armchair
     box: {center: [0.95, 7.2], size: [0.7, 0.7], angle: 0}
     height: 0.8
-    texture: {kind: procedural, seed: 555}
+    texture: {kind: procedural, seed: 567}
   - name: office_wall_calendar
     segment: [[3.8, 10.49], [2.6, 10.49]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 556}
+    texture: {kind: procedural, seed: 568}
   - name: office_painting
     segment: [[0.51, 7.7], [0.51, 8.7]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 557}
+    texture: {kind: procedural, seed: 569}
   - name: office_certificate
     segment: [[6.19, 7.6], [6.19, 8.2]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 558}
+    texture: {kind: procedural, seed: 570}
   - name: office_coat_poster
     segment: [[6.05, 6.71], [5.35, 6.71]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 559}
+    texture: {kind: procedural, seed: 571}
   # lab (north side, x 6.2-11.8)
   - name: lab_chemical_cabinet
     box: {center: [11.55, 8.7], size: [0.45, 1.3], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 560}
+    texture: {kind: procedural, seed: 572}
   - name: lab_fume_hood
     box: {center: [11.05, 10.15], size: [1.1, 0.6], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 561}
+    texture: {kind: procedural, seed: 573}
   - name: lab_bench
     box: {center: [6.95, 9.1], size: [0.8, 1.6], angle: 0}
     height: 0.9
-    texture: {kind: procedural, seed: 562}
+    texture: {kind: procedural, seed: 574}
   - name: lab_robot_crate
     box: {center: [6.65, 7.15], size: [0.7, 0.6], angle: 0}
     height: 0.8
-    texture: {kind: procedural, seed: 563}
+    texture: {kind: procedural, seed: 575}
   - name: lab_hazard_chart
     segment: [[9.45, 10.49], [8.15, 10.49]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 564}
+    texture: {kind: procedural, seed: 576}
   - name: lab_periodic_table
     segment: [[6.21, 7.7], [6.21, 8.8]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 565}
+    texture: {kind: procedural, seed: 577}
   - name: lab_lab_rules
     segment: [[11.79, 7.6], [11.79, 8.3]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 566}
+    texture: {kind: procedural, seed: 578}
   - name: lab_eyewash_sign
     segment: [[11.65, 6.71], [11.05, 6.71]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 567}
+    texture: {kind: procedural, seed: 579}
   # library (north side, x 11.8-17.5)
   - name: library_bookshelf
     box: {center: [17.25, 8.7], size: [0.4, 1.4], angle: 0}
     height: 1.2
-    texture: {kind: procedural, seed: 568}
+    texture: {kind: procedural, seed: 580}
   - name: library_reading_lamp_table
     box: {center: [17.0, 10.15], size: [0.6, 0.6], angle: 0}
     height: 0.8
-    texture: {kind: procedural, seed: 569}
+    texture: {kind: procedural, seed: 581}
   - name: library_study_table
     box: {center: [12.55, 9.1], size: [0.9, 1.4], angle: 0}
     height: 0.75
-    texture: {kind: procedural, seed: 570}
+    texture: {kind: procedural, seed: 582}
   - name: library_book_trolley
     box: {center: [12.25, 7.1], size: [0.7, 0.5], angle: 0}
     height: 1.0
-    texture: {kind: procedural, seed: 571}
+    texture: {kind: procedural, seed: 583}
   - name: library_reading_poster
     segment: [[15.2, 10.49], [13.8, 10.49]]
     bottom: 0.3
     top: 1.6
-    texture: {kind: procedural, seed: 572}
+    texture: {kind: procedural, seed: 584}
   - name: library_world_map
     segment: [[11.81, 7.7], [11.81, 8.9]]
     bottom: 0.4
     top: 1.5
-    texture: {kind: procedural, seed: 573}
+    texture: {kind: procedural, seed: 585}
   - name: library_quiet_sign
     segment: [[17.49, 7.6], [17.49, 8.2]]
     bottom: 0.5
     top: 1.4
-    texture: {kind: procedural, seed: 574}
+    texture: {kind: procedural, seed: 586}
   - name: library_opening_hours
     segment: [[17.35, 6.71], [16.65, 6.71]]
     bottom: 0.4
     top: 1.4
-    texture: {kind: procedural, seed: 575}
+    texture: {kind: procedural, seed: 587}
 obstacles:
   # two people walking along the corridor, one each side of the centre line
   - circle: {center: [5.0, 4.75], radius: 0.25}
