@@ -2,9 +2,10 @@
 # corridor, 17 m x 2.4 m (x 0.5-17.5, y 4.3-6.7, centre line y = 5.5), with three rooms off each
 # side, each 5.6-5.7 m x 3.8 m and entered through a doorway in the corridor wall: a 1.5 m gap
 # between two textured door-frame posts (boxes 6 cm x 24 cm, 2.1 m tall), 1.38 m clear.
-# South side (y 0.5-4.3), west to east: kitchen (door x 2.3), copy_room (door x 8), meeting_room (door x 13.6).
-# North side (y 6.7-10.5), west to east: office (door x 4.4), lab (door x 10), library (door x 15.7).
-# The doors of the two sides are staggered, so every room has its own door front D_R = (door x, 5.5).
+# Rooms (door centre x), west to east:
+#   south side (y 0.5-4.3): kitchen (2.3), copy_room (8), meeting_room (13.6);
+#   north side (y 6.7-10.5): office (4.4), lab (10), library (15.7).
+# The doors of the two sides are staggered: every room has its own door front (door x, 5.5).
 # Each room is furnished like the lounge: four furniture boxes (shelf, a corner piece, a table,
 # one by the door) and four posters (back wall, side walls, the room side of the door wall).
 # The corridor walls are plain (shade 222) and hung with notice boards, posters, art prints and
@@ -22,6 +23,8 @@
 #   ROOM (six): from its door front straight through the doorway, 0.8 m into the room, then
 #     diagonally to the room's place 2.6 m from the door (4.0 m);
 #   ROOM_out (six): the same way back, ending at the door front facing across the corridor.
+# Every location is kept for both robots (Nao and Pioneer clearance): 798 in all, 153 per
+# corridor path, 42 per room path, 40 per ROOM_out path.
 # Two people (radius 0.25, 1.7 m tall) walk along the corridor at 0.25 m/s, 0.75 m either side
 # of the centre line, and bounce off the end walls. Nothing else moves.
 # rooms: and places: (for run --goal) name the corridor and room polygons and the places.
