@@ -19,8 +19,12 @@ from vtm_bt.world import loader
 from vtm_bt.world.free_space import clearance
 
 WORLDS = Path(__file__).resolve().parent.parent / "worlds"
+ROOMS = ("kitchen", "copy_room", "meeting_room", "office", "lab", "library")
 PATHS = {"u_maze": {"u", "u6", "u11"}, "maze9": {"maze9"}, "elevator": {"elevator"},
-         "lounge": {"kitchen"}}
+         "lounge": {"kitchen"},
+         "building": {"corridor_east", "corridor_west", *ROOMS, *(f"{r}_out" for r in ROOMS)}}
+FIRST = {"building": "corridor_east"}
+"""The path whose route the world's start faces along (default: the first by name)."""
 SWEEP = math.radians(60.0 + 20.0)  # head yaw +-60 deg plus most of the half field of view
 MAX_RANGE = 4.0  # metres
 MAX_INCIDENCE = math.radians(70.0)  # from a surface's normal
@@ -162,7 +166,7 @@ def test_route_clear_of_walls_and_start_faces_along_it(name):
             for f in np.linspace(0, 1, 21):
                 point = p + f * (q - p)
                 assert free(world, *point, 0.4), f"{path.name} at {point}: within 0.4 m"
-    first = world.path(sorted(PATHS[name])[0]).route
+    first = world.path(FIRST.get(name, sorted(PATHS[name])[0])).route
     direction = first[1] - first[0]
     assert abs(math.remainder(world.start.theta - math.atan2(direction[1], direction[0]),
                               2 * math.pi)) < math.radians(1)
@@ -208,3 +212,22 @@ def test_lounge_person_crosses_the_route_and_white_shelf_is_plain():
         assert crosses(person.center - reach * v, person.center + reach * v, route_segments)
     shelves = [o for o in world.obstacles if o.kind == "box" and o.shade >= 230]
     assert shelves
+
+
+def test_building_is_six_rooms_off_a_corridor_with_places_and_people():
+    world = load("building")
+    assert [r.name for r in world.rooms] == ["corridor", *sorted(ROOMS, key=ROOMS.index)] or \
+        sorted(r.name for r in world.rooms) == sorted(["corridor", *ROOMS])
+    assert set(world.places) == {*ROOMS, "west_end", "east_end"}
+    total = sum(float(np.hypot(*np.diff(p.route, axis=0).T).sum()) for p in world.paths.values())
+    assert total >= 60.0
+    for room in ROOMS:  # the room's place is its path's target, inside the room
+        place, target = world.places[room], world.path(room).target
+        assert np.allclose(place.center, target.center) and place.radius == target.radius
+        assert world.room_at(*place.center) == room
+        assert world.room_at(*world.path(room).route[0]) == "corridor"
+    people = [o for o in world.obstacles if o.moving]
+    assert len(people) >= 2 and all(world.room_at(*o.center) == "corridor" for o in people)
+    for path in world.paths.values():  # every training location lies in exactly one room
+        for loc in training_locations(path):
+            assert sum(r.contains(loc.pose.x, loc.pose.y) for r in world.rooms) == 1

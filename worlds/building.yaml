@@ -7,15 +7,17 @@
 #   north side (y 6.7-10.5): office (4.4), lab (10), library (15.7).
 # The doors of the two sides are staggered: every room has its own door front (door x, 5.5).
 # Each room is furnished like the lounge: four furniture boxes (shelf, a corner piece, a table,
-# one by the door) and four posters (back wall, side walls, the room side of the door wall).
+# one by the door) and five posters (two on the back wall, side walls, the room side of the
+# door wall).
 # The corridor walls are plain (shade 222) and hung with notice boards, posters, art prints and
 # fire extinguisher signs about every 1.3 m at 0.3-1.6 m; beside every doorway a name plate
 # (east of the door) and a room number plate (west of it), 0.4 m wide at 0.8-1.5 m, and across
 # the corridor from every door a board at 0.3-1.6 m (what a robot leaving the room faces).
 # The door-frame posts give the doorways depth (near, vertical, textured edges), so a robot
 # passing through them can tell a sideways drift from a turn.
-# End walls: the stairwell door and a floor plan (west), the fire exit and its sign (east).
-# 88 landmarks, each with its own procedural seed (500-587).
+# End walls: the stairwell door, a floor plan and an exit route sign (west), the fire exit, its
+# sign and an evacuation plan (east).
+# 96 landmarks, each with its own procedural seed (500-595).
 # Paths (all fields spacing 0.32, width 0.45, lookahead 0.6; 14 paths, 79.0 m of route):
 #   corridor_east / corridor_west: along the centre line between the west end (1.2, 5.5) and
 #     the east end (16.8, 5.5), 15.6 m each, one shared lane: the door fronts lie on it, both
@@ -68,25 +70,35 @@ walls:
 landmarks:
   # corridor: end walls, door plates, boards across from the doors, then the wall decoration
   - name: stairwell_door
-    segment: [[0.51, 6.3], [0.51, 5.2]]
+    segment: [[0.51, 6.0], [0.51, 5.2]]
     bottom: 0.0
     top: 2.1
     texture: {kind: procedural, seed: 500}
   - name: floor_plan
-    segment: [[0.51, 5.05], [0.51, 4.45]]
+    segment: [[0.51, 5.1], [0.51, 4.5]]
     bottom: 0.6
     top: 1.5
     texture: {kind: procedural, seed: 501}
   - name: fire_exit_door
-    segment: [[17.49, 4.7], [17.49, 5.8]]
+    segment: [[17.49, 4.95], [17.49, 5.75]]
     bottom: 0.0
     top: 2.1
     texture: {kind: procedural, seed: 502}
   - name: fire_exit_sign
-    segment: [[17.49, 5.95], [17.49, 6.55]]
+    segment: [[17.49, 5.85], [17.49, 6.3]]
     bottom: 0.6
     top: 1.5
     texture: {kind: procedural, seed: 503}
+  - name: evacuation_plan
+    segment: [[17.49, 4.5], [17.49, 4.9]]
+    bottom: 0.5
+    top: 1.4
+    texture: {kind: procedural, seed: 588}
+  - name: exit_route_sign
+    segment: [[0.51, 6.5], [0.51, 6.1]]
+    bottom: 0.5
+    top: 1.4
+    texture: {kind: procedural, seed: 589}
   - name: kitchen_door_sign
     segment: [[3.15, 4.31], [3.55, 4.31]]
     bottom: 0.8
@@ -277,6 +289,11 @@ landmarks:
     bottom: 0.3
     top: 1.6
     texture: {kind: procedural, seed: 544}
+  - name: kitchen_recipe_poster
+    segment: [[4.5, 0.51], [5.3, 0.51]]
+    bottom: 0.4
+    top: 1.4
+    texture: {kind: procedural, seed: 590}
   - name: kitchen_calendar
     segment: [[6.19, 3.3], [6.19, 2.3]]
     bottom: 0.4
@@ -314,6 +331,11 @@ landmarks:
     bottom: 0.3
     top: 1.6
     texture: {kind: procedural, seed: 552}
+  - name: copy_room_paper_poster
+    segment: [[10.1, 0.51], [10.9, 0.51]]
+    bottom: 0.4
+    top: 1.4
+    texture: {kind: procedural, seed: 591}
   - name: copy_room_safety_poster
     segment: [[11.79, 3.3], [11.79, 2.4]]
     bottom: 0.4
@@ -351,6 +373,11 @@ landmarks:
     bottom: 0.3
     top: 1.6
     texture: {kind: procedural, seed: 560}
+  - name: meeting_room_agenda_poster
+    segment: [[15.8, 0.51], [16.6, 0.51]]
+    bottom: 0.4
+    top: 1.4
+    texture: {kind: procedural, seed: 592}
   - name: meeting_room_screen
     segment: [[17.49, 3.3], [17.49, 2.2]]
     bottom: 0.4
@@ -388,6 +415,11 @@ landmarks:
     bottom: 0.3
     top: 1.6
     texture: {kind: procedural, seed: 568}
+  - name: office_team_photo
+    segment: [[2.3, 10.49], [1.5, 10.49]]
+    bottom: 0.4
+    top: 1.4
+    texture: {kind: procedural, seed: 593}
   - name: office_painting
     segment: [[0.51, 7.7], [0.51, 8.7]]
     bottom: 0.4
@@ -425,6 +457,11 @@ landmarks:
     bottom: 0.3
     top: 1.6
     texture: {kind: procedural, seed: 576}
+  - name: lab_safety_poster
+    segment: [[7.9, 10.49], [7.1, 10.49]]
+    bottom: 0.4
+    top: 1.4
+    texture: {kind: procedural, seed: 594}
   - name: lab_periodic_table
     segment: [[6.21, 7.7], [6.21, 8.8]]
     bottom: 0.4
@@ -462,6 +499,11 @@ landmarks:
     bottom: 0.3
     top: 1.6
     texture: {kind: procedural, seed: 584}
+  - name: library_author_poster
+    segment: [[13.6, 10.49], [12.8, 10.49]]
+    bottom: 0.4
+    top: 1.4
+    texture: {kind: procedural, seed: 595}
   - name: library_world_map
     segment: [[11.81, 7.7], [11.81, 8.9]]
     bottom: 0.4
