@@ -7,6 +7,7 @@ from x = 1.8 to 0 facing west (back0..back6); ``wall`` a single location 0.3 m s
 that sees none of its objects (a location behind a wall). Stored models: main i {i, i + 1};
 side0 {3, 4, 20} (shares 3 and 4 with main3), side j {20 + j, 21 + j}; back k {40 + k,
 41 + k}, back0 also {6, 7} (shares with main6), back6 also {0, 1} (shares with main0).
+main i, back 6 - i and (for i = 3) side0 stand on the same spot: joined whatever they see.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.localisation.regions import RegionSearch
 from vtm_bt.localisation.route_plan import RoutePlanner, RouteStep
-from vtm_bt.mapping.graph import build_graph, graph_summary, junctions, spacing
+from vtm_bt.mapping.graph import GraphRules, build_graph, graph_summary, junctions, spacing
 from vtm_bt.mapping.model import ALL_PATHS, Location, Place, TaughtMap
 from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.model import FeatureConfig
@@ -81,14 +82,22 @@ def test_junctions_join_close_locations_that_see_the_same_objects() -> None:
     turn = GRAPH.edges[N["main3"], N["side0"]]
     assert turn["junction"] and turn["weight"] == pytest.approx(0.5 * math.pi / 2)
     assert GRAPH.edges[N["main6"], N["back0"]]["weight"] == pytest.approx(0.5 * math.pi)
-    assert junctions(GRAPH) == {("back", "main"): 2, ("main", "side"): 1}
+
+
+def test_the_same_spot_taught_two_ways_is_a_junction_whatever_it_sees() -> None:
+    assert edge("main2", "back4") and edge("back4", "main2")  # share nothing, 0 m apart
+    assert edge("back3", "side0")
+    assert not edge("main2", "back3")  # 0.3 m apart and nothing shared
+    assert junctions(GRAPH) == {("back", "main"): 7, ("back", "side"): 1, ("main", "side"): 1}
+    strict = build_graph(TAUGHT, GraphRules(same_spot=0.0))
+    assert junctions(strict) == {("back", "main"): 2, ("main", "side"): 1}
 
 
 def test_the_summary_counts_places_rooms_and_junctions() -> None:
     info = graph_summary(TAUGHT, GRAPH)
     assert info["paths"] == {"main": 7, "side": 4, "back": 7, "wall": 1}
     assert info["rooms"] == {"hall": 16, "other": 1, "room": 2}
-    assert info["junctions"] == {"back <-> main": 2, "main <-> side": 1}
+    assert info["junctions"] == {"back <-> main": 7, "back <-> side": 1, "main <-> side": 1}
     assert info["places"]["top"]["reached_from"] == 18  # all but wall0
     assert info["places"]["end"]["reached_from"] == 15  # not from side1..3 nor wall0
     assert info["strongly_connected"] is False
@@ -125,8 +134,8 @@ def test_an_estimate_off_the_route_is_a_replan() -> None:
     off = planner.step(N["back1"], on)  # 0.6 m from main3, the nearest node on its route
     assert off.replans == 1 and off.route[-1] == N["side3"]
     names = {v: k for k, v in N.items()}
-    assert [names[n] for n in off.route][:7] == ["back1", "back2", "back3", "back4", "back5",
-                                                 "back6", "main0"]  # round by the U-turn
+    assert [names[n] for n in off.route] == ["back1", "back2", "back3", "side0", "side1",
+                                             "side2", "side3"]  # right turn at the junction
     again = planner.step(N["back3"], off)
     assert again.replans == 1
 

@@ -8,11 +8,15 @@ location's index):
   view heading): the rows of a path's field become a lattice walked forwards.
 - **Junctions**: a <-> b (both directions) of two different paths when they are at most
   ``join`` metres apart and store at least ``join_shared`` of the same object models: close in
-  the map frame and seeing the same things, so that no wall stands between them. The robot
-  turns on the spot there, from one path's heading to the other's.
+  the map frame and seeing the same things, so that no wall stands between them - or when
+  they are at most ``same_spot`` metres apart, whatever they see: the same spot taught facing
+  two ways (a corridor taught in both directions, seen by a robot whose cameras look only
+  ahead); no wall fits between them, since locations keep the robot's radius + 5 cm from
+  walls. The robot turns on the spot there, from one path's heading to the other's.
 
-Both radii default to 1.5 times the map's own spacing (the median distance from a location
-to the nearest one of its path), so a graph forms on maps of any field spacing. The weight of
+The radii default to 1.5 (``same_spot``: 0.5) times the map's own spacing (the median distance
+from a location to the nearest one of its path), so a graph forms on maps of any field
+spacing. The weight of
 an edge is its length plus ``turn_cost`` metres per radian between the two view headings
 (a U-turn costs about 1.6 m): routes do not zigzag between parallel paths taught in opposite
 directions.
@@ -34,6 +38,8 @@ from vtm_bt.mapping.model import TaughtMap
 
 NEIGHBOUR_SPACINGS = 1.5
 """Default ``neighbour`` and ``join`` radii, in multiples of the map's location spacing."""
+SAME_SPOT_SPACINGS = 0.5
+"""Default ``same_spot`` radius, in multiples of the map's location spacing."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,7 @@ class GraphRules:
     neighbour: float | None = None
     join: float | None = None
     join_shared: int = 2
+    same_spot: float | None = None  # 0: never join on distance alone
     turn_cost: float = 0.5  # metres per radian of view-heading change
 
 
@@ -68,6 +75,7 @@ def build_graph(taught: TaughtMap, rules: GraphRules = GraphRules()) -> nx.DiGra
     step = spacing(taught)
     neighbour = rules.neighbour if rules.neighbour is not None else NEIGHBOUR_SPACINGS * step
     join = rules.join if rules.join is not None else NEIGHBOUR_SPACINGS * step
+    same_spot = rules.same_spot if rules.same_spot is not None else SAME_SPOT_SPACINGS * step
     graph = nx.DiGraph()
     for loc in locations:
         graph.add_node(loc.index, xy=(loc.pose.x, loc.pose.y), view=loc.view_heading,
@@ -87,7 +95,8 @@ def build_graph(taught: TaughtMap, rules: GraphRules = GraphRules()) -> nx.DiGra
         _add(graph, locations, int(a), int(b), float(d[a, b]), rules.turn_cost, False)
     stored = [set(loc.detections) for loc in locations]
     for a, b in zip(*np.nonzero(~same & (d <= join + 1e-9)), strict=True):
-        if a < b and len(stored[a] & stored[b]) >= rules.join_shared:
+        if a < b and ((same_spot > 0.0 and d[a, b] <= same_spot + 1e-9)
+                      or len(stored[a] & stored[b]) >= rules.join_shared):
             for u, v in ((a, b), (b, a)):
                 _add(graph, locations, int(u), int(v), float(d[a, b]), rules.turn_cost, True)
     return graph
