@@ -20,7 +20,7 @@ import networkx as nx
 import numpy as np
 
 from vtm_bt.localisation.bag_of_words import BagOfWords
-from vtm_bt.localisation.pruning import SearchSpace
+from vtm_bt.localisation.pruning import LocationSearch, SearchSpace
 from vtm_bt.localisation.regions import RegionSearch
 from vtm_bt.localisation.route_plan import RoutePlanner
 from vtm_bt.mapping.graph import build_graph
@@ -36,7 +36,7 @@ class IndexedMap:
     taught: TaughtMap
     backend: FeatureBackend
     bank: ModelBank
-    search: SearchSpace | RegionSearch
+    search: LocationSearch
     _bag_of_words: BagOfWords | None = field(default=None, repr=False)
     _graph: nx.DiGraph | None = field(default=None, repr=False)
     _banks: dict[frozenset[int], ModelBank] = field(default_factory=dict, repr=False)

@@ -19,7 +19,46 @@ from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.mapping.model import Location
 
 
-class SearchSpace:
+class LocationSearch:
+    """What every search space shares: the locations by index, the models stored at them, and
+    the full search without a usable last estimate. Subclasses choose ``_around(index)``.
+
+    Raises:
+        ValueError: two locations with one index.
+    """
+
+    def __init__(self, locations: Sequence[Location]) -> None:
+        self._locations = {loc.index: loc for loc in locations}
+        if len(self._locations) != len(locations):
+            raise ValueError("location indices must be unique")
+
+    def candidates(self, last: Estimate | None) -> list[int]:
+        """Location indices to compare, ascending: every location without a usable last
+        estimate, else those ``_around`` its location.
+
+        Raises:
+            ValueError: the estimate names a location that is not in this search space.
+        """
+        if last is None or last.location is None:
+            return sorted(self._locations)
+        if last.location not in self._locations:
+            raise ValueError(f"location {last.location} is not in the search space")
+        return self._around(last.location)
+
+    def _around(self, index: int) -> list[int]:
+        """The candidates after an estimate at location ``index``, ascending."""
+        raise NotImplementedError
+
+    def objects(self, candidates: Collection[int]) -> frozenset[int]:
+        """Model ids stored at the given locations: the only models worth searching for."""
+        return frozenset(m for i in candidates for m in self._locations[i].detections)
+
+    def stored(self, index: int) -> int:
+        """How many objects location ``index`` stores."""
+        return len(self._locations[index].detections)
+
+
+class SearchSpace(LocationSearch):
     """Which stored locations (and which object models) to compare at the next estimate.
 
     Args:
@@ -35,9 +74,7 @@ class SearchSpace:
                  target_fraction: float = 0.5) -> None:
         if not (0.0 < fraction <= 1.0 and 0.0 < target_fraction <= 1.0):
             raise ValueError("fraction and target_fraction must lie in (0, 1]")
-        self._locations = {loc.index: loc for loc in locations}
-        if len(self._locations) != len(locations):
-            raise ValueError("location indices must be unique")
+        super().__init__(locations)
         size = len(self._locations)
         self.near = max(1, math.ceil(size * fraction))
         self.near_target = max(1, math.ceil(size * target_fraction))
@@ -53,31 +90,13 @@ class SearchSpace:
         cut = dist[order[min(count, len(order)) - 1]] + 1e-9
         return [i for i in order if dist[i] <= cut]
 
-    def candidates(self, last: Estimate | None) -> list[int]:
-        """Location indices to compare, ascending.
-
-        Args:
-            last: the previous estimate; None or one without a location searches everything.
-
-        Raises:
-            ValueError: the estimate names a location that is not in this search space.
-        """
-        if last is None or last.location is None:
-            return sorted(self._locations)
-        if last.location not in self._locations:
-            raise ValueError(f"location {last.location} is not in the search space")
-        near = self._nearest(last.location, self.near)
+    def _around(self, index: int) -> list[int]:
+        """The ``near`` locations nearest ``index``; once a target is among them the
+        ``near_target`` nearest plus every target."""
+        near = self._nearest(index, self.near)
         if self._targets.isdisjoint(near):
             return sorted(near)
-        return sorted(set(self._nearest(last.location, self.near_target)) | self._targets)
-
-    def objects(self, candidates: Collection[int]) -> set[int]:
-        """Model ids stored at the given locations: the only models worth searching for."""
-        return {m for i in candidates for m in self._locations[i].detections}
-
-    def stored(self, index: int) -> int:
-        """How many objects location ``index`` stores."""
-        return len(self._locations[index].detections)
+        return sorted(set(self._nearest(index, self.near_target)) | self._targets)
 
 
 class PrunedChain:
@@ -106,7 +125,7 @@ class PrunedChain:
             self._last = None
         return self.space.candidates(self._last)
 
-    def follow(self, estimate: Estimate) -> set[int] | None:
+    def follow(self, estimate: Estimate) -> frozenset[int] | None:
         """Record ``estimate``; the model ids to match next, or None for all (chain broken)."""
         chained = (estimate.location is not None and estimate.shared
                    >= self.min_coverage * self.space.stored(estimate.location))

@@ -10,18 +10,18 @@ the locations of the neighbourhood of L's cell, and the models matched next are 
 stored there: a bounded piece of the building, whatever its size. With no usable estimate, or
 when the coverage guard of ``pruning.PrunedChain`` breaks the chain, every location is compared.
 
-``RegionSearch`` has ``SearchSpace``'s interface, so ``PrunedChain`` drives either. Pure numpy
-and networkx: no I/O.
+``RegionSearch`` is a ``pruning.LocationSearch`` like ``SearchSpace``, so ``PrunedChain`` drives
+either. Pure numpy and networkx: no I/O.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Sequence
+from collections.abc import Sequence
 
 import networkx as nx
 
-from vtm_bt.localisation.estimate import Estimate
+from vtm_bt.localisation.pruning import LocationSearch
 from vtm_bt.mapping.model import Location
 
 CELL_M = 3.0
@@ -31,7 +31,7 @@ rooms whose doors open onto it."""
 Cell = tuple[str, int, int]
 
 
-class RegionSearch:
+class RegionSearch(LocationSearch):
     """Candidates and models per neighbourhood of cells (see the module docstring).
 
     Args:
@@ -44,7 +44,7 @@ class RegionSearch:
                  cell: float = CELL_M) -> None:
         if cell <= 0.0:
             raise ValueError("cell must be > 0 metres")
-        self._locations = {loc.index: loc for loc in locations}
+        super().__init__(locations)
         self.cell_of: dict[int, Cell] = {
             loc.index: (loc.room or "", math.floor(loc.pose.x / cell),
                         math.floor(loc.pose.y / cell)) for loc in locations}
@@ -62,23 +62,6 @@ class RegionSearch:
             c: frozenset(m for i in near for m in self._locations[i].detections)
             for c, near in self.neighbourhoods.items()}
 
-    def candidates(self, last: Estimate | None) -> list[int]:
-        """Location indices to compare: the neighbourhood of the last estimate's cell; every
-        location without one.
-
-        Raises:
-            ValueError: the estimate names a location that is not in this search space.
-        """
-        if last is None or last.location is None:
-            return sorted(self._locations)
-        if last.location not in self._locations:
-            raise ValueError(f"location {last.location} is not in the search space")
-        return list(self.neighbourhoods[self.cell_of[last.location]])
-
-    def objects(self, candidates: Collection[int]) -> frozenset[int]:
-        """Model ids stored at the given locations (a neighbourhood's: ``models``)."""
-        return frozenset(m for i in candidates for m in self._locations[i].detections)
-
-    def stored(self, index: int) -> int:
-        """How many objects location ``index`` stores."""
-        return len(self._locations[index].detections)
+    def _around(self, index: int) -> list[int]:
+        """The neighbourhood of the cell of location ``index``."""
+        return list(self.neighbourhoods[self.cell_of[index]])
