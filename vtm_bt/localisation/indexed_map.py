@@ -13,6 +13,7 @@ it changes while a tree runs, so one instance can serve run after run on the sam
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Collection
 from dataclasses import dataclass, field
 
@@ -28,6 +29,12 @@ from vtm_bt.mapping.model import TaughtMap
 from vtm_bt.vision.features import FeatureBackend, backend_from_config
 from vtm_bt.vision.model_bank import ModelBank
 
+KEPT_BANKS = 2
+"""Neighbourhood indexes kept at once: the one in use and the last one (a robot at a cell's edge
+goes back and forth). Each holds its own copy of its models' descriptors and hash tables, about
+65 MB on the shipped building: a Pioneer run there peaked at 2.0 GB keeping every one, 1.5 GB
+keeping 6."""
+
 
 @dataclass
 class IndexedMap:
@@ -39,7 +46,8 @@ class IndexedMap:
     search: LocationSearch
     _bag_of_words: BagOfWords | None = field(default=None, repr=False)
     _graph: nx.DiGraph | None = field(default=None, repr=False)
-    _banks: dict[frozenset[int], ModelBank] = field(default_factory=dict, repr=False)
+    _banks: OrderedDict[frozenset[int], ModelBank] = field(default_factory=OrderedDict,
+                                                           repr=False)
     _planners: dict[str, RoutePlanner] = field(default_factory=dict, repr=False)
 
     @property
@@ -51,15 +59,20 @@ class IndexedMap:
 
     def bank_for(self, subset: Collection[int] | None) -> ModelBank:
         """The matcher index to search for ``subset`` of the models: a neighbourhood's own
-        (built on its first use, then kept) when ``subset`` is one, else the map's."""
+        when ``subset`` is one, else the map's. The ``KEPT_BANKS`` neighbourhoods used last
+        keep theirs; another one's is built again (the same index: its RNG is seeded)."""
         if not isinstance(self.search, RegionSearch) or subset is None:
             return self.bank
         key = frozenset(subset)
-        if key not in self._banks:
-            if key not in self._neighbourhood_models:
-                return self.bank
-            self._banks[key] = ModelBank([self.taught.models[m] for m in sorted(key)],
-                                         binary=self.backend.binary)
+        if key in self._banks:
+            self._banks.move_to_end(key)
+            return self._banks[key]
+        if key not in self._neighbourhood_models:
+            return self.bank
+        self._banks[key] = ModelBank([self.taught.models[m] for m in sorted(key)],
+                                     binary=self.backend.binary)
+        while len(self._banks) > KEPT_BANKS:
+            self._banks.popitem(last=False)
         return self._banks[key]
 
     @property
