@@ -4,6 +4,7 @@ from the far end (a U-turn at a junction) and the errors around it."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -20,6 +21,8 @@ from vtm_bt.experiments.goals import goal_places, graph_starts
 from vtm_bt.experiments.navigation import junction_pose
 from vtm_bt.geometry import Pose, wrap_angle
 from vtm_bt.jobs import run_tree, teach_map
+from vtm_bt.localisation.indexed_map import KEPT_BANKS, IndexedMap
+from vtm_bt.localisation.regions import RegionSearch
 from vtm_bt.mapping.graph import build_graph
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import ALL_PATHS
@@ -156,3 +159,22 @@ def test_a_wrong_turn_puts_the_robot_at_a_junction(two_ways) -> None:
         assert any(pose.distance_to(taught.locations[j].pose) <= 0.15 + 1e-9
                    and abs(wrap_angle(pose.theta - taught.locations[j].view_heading))
                    <= math.radians(20) + 1e-9 for j in junctions)
+
+
+def test_each_neighbourhood_is_matched_in_an_index_of_its_own(two_ways) -> None:
+    _, map_file = two_ways
+    indexed = IndexedMap.from_map(load_map(map_file))
+    assert isinstance(indexed.search, RegionSearch)
+    search = RegionSearch(indexed.taught.locations, indexed.graph, cell=0.5)  # more of them
+    indexed = dataclasses.replace(indexed, search=search)
+    assert indexed.bank_for(None) is indexed.bank
+    assert indexed.bank_for({0, 1}) is indexed.bank  # not a neighbourhood's models
+    neighbourhoods = sorted(set(search.models.values()), key=sorted)
+    assert len(neighbourhoods) >= 3
+    first = indexed.bank_for(neighbourhoods[0])
+    assert len(first) == len(neighbourhoods[0]) and indexed.bank_for(neighbourhoods[0]) is first
+    for models in neighbourhoods[1:3]:
+        indexed.bank_for(models)
+    assert len(indexed._banks) == KEPT_BANKS == 2  # the first was dropped ...
+    again = indexed.bank_for(neighbourhoods[0])
+    assert again is not first and len(again) == len(first)  # ... and is built again
