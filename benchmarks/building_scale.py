@@ -5,8 +5,9 @@
 Both maps come from the experiments' cache (taught first when missing: the building's every
 path, ``teach --all-paths``). In one process, as medians:
 
-- ``load_s``: reading the map file and indexing it (``load_map`` + ``IndexedMap.from_map``:
-  the merged matcher index, the graph, the neighbourhoods), median of ``--repeats``;
+- ``load_s``: reading and checking the map file (``load_map``), and ``index_s``: indexing it
+  (``IndexedMap.from_map``: the merged matcher index, the graph, the neighbourhoods), medians
+  of ``--repeats``;
 - ``detect_ms``: Detect of one frame as a run does it after an estimate at a location: the
   frame rendered at ``--locations`` seeded random locations of the map (the robot at the
   location facing its view heading, every view of the embodiment's look-around), matched
@@ -59,8 +60,10 @@ def median_s(run, repeats: int) -> float:
 def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
                  repeats: int, seed: int) -> dict:
     world = load_world(ROOT / "worlds" / f"{world_name}.yaml")
-    load = median_s(lambda: IndexedMap.from_map(load_map(map_file)), repeats)
-    indexed = IndexedMap.from_map(load_map(map_file))
+    load = median_s(lambda: load_map(map_file), repeats)
+    taught = load_map(map_file)
+    index = median_s(lambda: IndexedMap.from_map(taught), repeats)
+    indexed = IndexedMap.from_map(taught)
     emb = embodiment(emb_name)
     driver = SimDriver(world, emb.robot, seed=seed)
     rng = np.random.default_rng(seed)
@@ -82,6 +85,7 @@ def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
     driver.close()
     return {"map": str(map_file), "models": len(indexed.taught.models),
             "locations": len(indexed.taught.locations), "load_s": round(load, 3),
+            "index_s": round(index, 3),
             "frames": len(pruned), "detect_ms": round(1000 * statistics.median(pruned), 2),
             "detect_full_ms": round(1000 * statistics.median(full), 2)}
 

@@ -115,7 +115,7 @@ def test_summary() -> None:
                  "features": {"name": "kaze", "params": {"nOctaves": 3, "threshold": 0.002,
                                                          "upright": False, "scale": 0.5}},
                  "min_matches": 7, "models": 4, "keypoints": 30 + 32 + 33, "locations": 3,
-                 "views": 9, "targets": 1,
+                 "views": 9, "targets": 1, "places": 0,
                  "detections_per_location": {"min": 2, "mean": pytest.approx(8 / 3), "max": 3}}
     assert json.dumps(s)
 

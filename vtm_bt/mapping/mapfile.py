@@ -384,6 +384,40 @@ def _detection_in(h: _Header, entry: dict[str, Any], where: str, models: int) ->
         camera=h.get(entry, "camera", "a string", where))
 
 
+_NUMBER = {int, float}
+
+
+def _detections_fast(entries: list[dict[str, Any]], models: int) -> list[Detection] | None:
+    """The detections of one location when every one of them is well formed (what
+    ``_detection_in`` checks, in one pass: a building's map holds 80,000 of them); None at the
+    first doubt, and ``_detection_in`` then finds and names the fault."""
+    out = []
+    finite = math.isfinite
+    try:
+        for d in entries:
+            model, matches, views = d["model"], d["matches"], d["views"]
+            centroid, box, camera = d["centroid"], d["box"], d["camera"]
+            numbers = (d["body_x"], d["body_y"], d["cov_x"], d["cov_y"], d["cov_xy"], d["time"])
+            if not (type(model) is int and 0 <= model < models and type(matches) is int
+                    and type(views) is int and type(camera) is str
+                    and type(centroid) is list and len(centroid) == 2
+                    and type(box) is list and len(box) == 4):
+                return None
+            values = (*numbers, *centroid, *box)
+            if not (set(map(type, values)) <= _NUMBER and all(map(finite, values))):
+                return None
+            bx, by, cx, cy, cxy, seen = numbers
+            out.append(Detection(model=model, matches=matches,
+                                 centroid=(float(centroid[0]), float(centroid[1])),
+                                 body_x=math.radians(bx), body_y=math.radians(by),
+                                 cov_x=float(cx), cov_y=float(cy), cov_xy=float(cxy),
+                                 box=tuple(float(v) for v in box), views=views,
+                                 time=float(seen), camera=camera))
+    except (KeyError, TypeError, OverflowError):
+        return None
+    return out
+
+
 def _views_in(h: _Header, entry: dict[str, Any], where: str, arrays: dict[str, np.ndarray],
               first: int) -> tuple[ViewFeatures, ...]:
     """The views of one location; ``first`` is the number of views listed before it."""
@@ -420,8 +454,11 @@ def _locations_in(h: _Header, header: dict[str, Any], models: int,
         if h.get(entry, "index", "an integer", where) != i:
             raise h.fail(f"{where}.index", f"{i} (locations are numbered in order)")
         detections: dict[int, Detection] = {}
-        for j, d in enumerate(h.items(entry, "detections", where)):
-            detection = _detection_in(h, d, f"{where}.detections[{j}]", models)
+        entries_here = h.items(entry, "detections", where)
+        fast = _detections_fast(entries_here, models)
+        for j, d in enumerate(entries_here):
+            detection = fast[j] if fast is not None else \
+                _detection_in(h, d, f"{where}.detections[{j}]", models)
             if detection.model in detections:
                 raise h.fail(f"{where}.detections[{j}].model",
                              f"one detection per model, model {detection.model} comes twice")
