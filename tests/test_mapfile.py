@@ -280,6 +280,22 @@ def test_bad_header_entries(saved: Path) -> None:
     expect_error(broken(model(1)), ":locations[1].detections[1].model:", "model 1 comes twice")
     expect_error(broken(lambda h: h["locations"][2].pop("pose")), ":locations[2].pose:",
                  "missing")
+
+    # every field of a detection, found by the one-pass reader's field-by-field fallback
+    def field(key: str, value: object):
+        return lambda h: h["locations"][2]["detections"][1].update({key: value})
+
+    for key, value, expected in [("cov_x", True, "a finite number"), ("cov_y", "wide",
+                                 "a finite number"), ("time", None, "a finite number"),
+                                 ("matches", 7.5, "an integer"), ("views", False, "an integer"),
+                                 ("centroid", [1.0], "2 finite numbers"),
+                                 ("box", [0, 0, 1, "x"], "4 finite numbers"),
+                                 ("camera", 3, "a string"), ("body_x", 10 ** 400,
+                                                            "a finite number")]:
+        expect_error(broken(field(key, value)), f":locations[2].detections[1].{key}:",
+                     expected)
+    expect_error(broken(lambda h: h["locations"][2]["detections"][1].pop("cov_xy")),
+                 ":locations[2].detections[1].cov_xy:", "missing")
     expect_error(broken(lambda h: h["locations"][2].update(index=5)), ":locations[2].index:")
     expect_error(broken(lambda h: h["locations"][0].update(view="north")),
                  ":locations[0].view:", "a finite number")

@@ -201,8 +201,12 @@ def _is_int(v: Any) -> bool:
 
 
 def _is_number(v: Any) -> bool:
-    """A finite JSON number (not a boolean, not NaN or infinity)."""
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    """A finite JSON number (not a boolean, not NaN or infinity, not an integer beyond any
+    float)."""
+    try:
+        return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    except OverflowError:
+        return False
 
 
 _KINDS: dict[str, Callable[[Any], bool]] = {
