@@ -61,6 +61,8 @@ class EstimateLocation(Leaf):
             the best-sharing candidate shares.
         min_coverage: fraction of the winner's stored objects that must be seen to keep the
             pruned chain.
+        window: metres around the last estimate that the pruned candidates lie within (0: the
+            whole pruned set; ``PrunedChain``).
     """
 
     KEYS = {keys.DETECTIONS: Access.READ, keys.ESTIMATE: Access.WRITE,
@@ -72,7 +74,8 @@ class EstimateLocation(Leaf):
                  prune: bool = True, properties: Annotated[list[str], NON_EMPTY] | None = None,
                  scale: str = "log", min_shared: Annotated[int, at_least(1)] = 2,
                  min_shared_fraction: Annotated[float, between(0, 1)] = 0.5,
-                 min_coverage: Annotated[float, between(0, 1)] = 0.3) -> None:
+                 min_coverage: Annotated[float, between(0, 1)] = 0.3,
+                 window: Annotated[float, at_least(0)] = 0.0) -> None:
         super().__init__(name)
         if method not in ESTIMATORS:
             raise ValueError(f"method must be one of {ESTIMATORS}, not {method!r}")
@@ -91,10 +94,12 @@ class EstimateLocation(Leaf):
         self.min_shared = min_shared
         self.min_shared_fraction = min_shared_fraction
         self.min_coverage = min_coverage
+        self.window = window
 
     def setup(self, **kwargs: Any) -> None:
         self.map: IndexedMap = resource(kwargs, "indexed_map", self)
-        self.chain = PrunedChain(self.map.search, self.min_coverage) if self.prune else None
+        self.chain = PrunedChain(self.map.search, self.min_coverage, self.window) \
+            if self.prune else None
         if self.method == "bag-of-words":
             try:
                 self.map.bag_of_words()

@@ -65,11 +65,13 @@ class Embodiment:
 def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
               turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
               confirm: int, misses: int, properties: tuple[str, ...], prune: bool,
-              explore_turn: float, sharp_turn: float = 0.0) -> dict[str, LeafFactory]:
+              explore_turn: float, sharp_turn: float = 0.0,
+              window: float = 0.0) -> dict[str, LeafFactory]:
     return {
         "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
         "Detect": partial(Detect, forget_after=forget_after),
-        "EstimateLocation": partial(EstimateLocation, prune=prune, properties=list(properties)),
+        "EstimateLocation": partial(EstimateLocation, prune=prune, properties=list(properties),
+                                    window=window),
         "AtTarget": partial(AtTarget, confirm=confirm, misses=misses),
         "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band,
                                       sharp_turn=sharp_turn),
@@ -96,6 +98,13 @@ beside the target (6 of 100 runs). Searching all locations every time reached al
 of the first 30); matching all of a path's models costs a few ms with one merged index. The
 Nao, estimating once per 25 cm step after a full look-around, keeps the thesis' pruning."""
 
+PIONEER_WINDOW = 1.5
+"""Metres: when the Pioneer prunes (a map of places, trees/go_to.yaml), its next candidates lie
+within 1.5 m of its last estimate. Its two forward cameras facing the corridor wall between
+two doorways 2 m apart saw the same name plates from both; with the whole neighbourhood to
+choose from the estimate jumped to the wrong door, the route turned into the wall there and
+6 of 20 runs gave up after ten evasions in a row. (The Nao looks around: the whole
+neighbourhood, 20 of 20.)"""
 PIONEER_SHARP_TURN = 45.0
 """Degrees: a larger correction is turned on the spot, not 5 degrees per 5 cm step (which
 needs about 0.9 m to come round a right angle): corners and junctions between paths."""
@@ -108,7 +117,8 @@ EMBODIMENTS: dict[str, Embodiment] = {
     "pioneer": Embodiment("pioneer", PIONEER, (0.0,), (0.0,), 0.05, _bindings(
         (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
         avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES,
-        prune=PIONEER_PRUNE, explore_turn=30.0, sharp_turn=PIONEER_SHARP_TURN)),
+        prune=PIONEER_PRUNE, explore_turn=30.0, sharp_turn=PIONEER_SHARP_TURN,
+        window=PIONEER_WINDOW)),
 }
 
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}

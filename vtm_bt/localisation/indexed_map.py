@@ -59,16 +59,20 @@ class IndexedMap:
 
     def bank_for(self, subset: Collection[int] | None) -> ModelBank:
         """The matcher index to search for ``subset`` of the models: a neighbourhood's own
-        when ``subset`` is one, else the map's. The ``KEPT_BANKS`` neighbourhoods used last
-        keep theirs; another one's is built again (the same index: its RNG is seeded)."""
+        when ``subset`` is one or lies within one (the smallest), else the map's. The
+        ``KEPT_BANKS`` neighbourhoods used last keep theirs; another one's is built again
+        (the same index: its RNG is seeded)."""
         if not isinstance(self.search, RegionSearch) or subset is None:
             return self.bank
         key = frozenset(subset)
+        if key not in self._neighbourhood_models:
+            holding = [m for m in self._neighbourhood_models if key <= m]
+            if not holding:
+                return self.bank
+            key = min(holding, key=lambda m: (len(m), sorted(m)))
         if key in self._banks:
             self._banks.move_to_end(key)
             return self._banks[key]
-        if key not in self._neighbourhood_models:
-            return self.bank
         self._banks[key] = ModelBank([self.taught.models[m] for m in sorted(key)],
                                      binary=self.backend.binary)
         while len(self._banks) > KEPT_BANKS:

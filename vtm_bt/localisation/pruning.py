@@ -49,6 +49,12 @@ class LocationSearch:
         """The candidates after an estimate at location ``index``, ascending."""
         raise NotImplementedError
 
+    def within(self, candidates: Collection[int], index: int, radius: float) -> list[int]:
+        """The candidates at most ``radius`` metres from location ``index``, ascending."""
+        centre = self._locations[index].pose
+        return sorted(i for i in candidates
+                      if centre.distance_to(self._locations[i].pose) <= radius + 1e-9)
+
     def objects(self, candidates: Collection[int]) -> frozenset[int]:
         """Model ids stored at the given locations: the only models worth searching for."""
         return frozenset(m for i in candidates for m in self._locations[i].detections)
@@ -109,25 +115,39 @@ class PrunedChain:
     the objects stored at it (the robot is not where the pruned candidates are: kidnapped, or
     facing elsewhere).
 
+    With a ``window`` (metres, > 0) the chained candidates are further cut to those within
+    ``window`` of the last estimate: an estimate cannot jump across a building's neighbourhood
+    (two doorways a few metres apart look alike to a robot facing the wall between them).
+
     Args:
         space: the search space of the path.
         min_coverage: fraction of the winner's stored objects that must be seen to chain.
+        window: metres around the last estimate the chained candidates lie within (0: all
+            the space gives).
     """
 
-    def __init__(self, space: SearchSpace, min_coverage: float = 0.3) -> None:
+    def __init__(self, space: LocationSearch, min_coverage: float = 0.3,
+                 window: float = 0.0) -> None:
         self.space = space
         self.min_coverage = min_coverage
+        self.window = window
         self._last: Estimate | None = None
 
     def candidates(self, restart: bool = False) -> list[int]:
         """Location indices to compare next; every location after a restart or a break."""
         if restart:
             self._last = None
-        return self.space.candidates(self._last)
+        return self._around(self._last)
+
+    def _around(self, last: Estimate | None) -> list[int]:
+        candidates = self.space.candidates(last)
+        if self.window > 0.0 and last is not None and last.location is not None:
+            return self.space.within(candidates, last.location, self.window)
+        return candidates
 
     def follow(self, estimate: Estimate) -> frozenset[int] | None:
         """Record ``estimate``; the model ids to match next, or None for all (chain broken)."""
         chained = (estimate.location is not None and estimate.shared
                    >= self.min_coverage * self.space.stored(estimate.location))
         self._last = estimate if chained else None
-        return self.space.objects(self.space.candidates(estimate)) if chained else None
+        return self.space.objects(self._around(estimate)) if chained else None
