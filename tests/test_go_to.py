@@ -168,8 +168,13 @@ def test_each_neighbourhood_is_matched_in_an_index_of_its_own(two_ways) -> None:
     search = RegionSearch(indexed.taught.locations, indexed.graph, cell=0.5)  # more of them
     indexed = dataclasses.replace(indexed, search=search)
     assert indexed.bank_for(None) is indexed.bank
-    assert indexed.bank_for({0, 1}) is indexed.bank  # not a neighbourhood's models
+    everything = frozenset(range(len(indexed.taught.models) + 1))  # one more than there are
+    assert indexed.bank_for(everything) is indexed.bank  # in no neighbourhood
     neighbourhoods = sorted(set(search.models.values()), key=sorted)
+    inner = next(iter(neighbourhoods[0]))  # a part of one: the smallest holding it
+    smallest = min((m for m in neighbourhoods if inner in m), key=len)
+    assert len(indexed.bank_for({inner})) == len(smallest)
+    indexed._banks.clear()
     assert len(neighbourhoods) >= 3
     first = indexed.bank_for(neighbourhoods[0])
     assert len(first) == len(neighbourhoods[0]) and indexed.bank_for(neighbourhoods[0]) is first
