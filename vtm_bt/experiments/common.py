@@ -56,6 +56,8 @@ def setting(result: dict) -> str:
     """World, path and robot of a result, for figure titles: "lounge (path kitchen), Nao"."""
     world = Path(result["world"]).stem
     path = f" (path {result['path']})" if result.get("path") not in (None, world) else ""
+    if result.get("goals"):
+        path = f" (every path, {result['goals']} goals)"
     return f"{world}{path}, {str(result.get('embodiment', 'nao')).capitalize()}"
 
 
