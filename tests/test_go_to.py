@@ -16,6 +16,7 @@ from py_trees.common import Status
 
 from vtm_bt import keys
 from vtm_bt.cli import main
+from vtm_bt.debugger import Debugger
 from vtm_bt.errors import InputError
 from vtm_bt.experiments.goals import goal_places, graph_starts
 from vtm_bt.experiments.navigation import junction_pose
@@ -183,3 +184,14 @@ def test_each_neighbourhood_is_matched_in_an_index_of_its_own(two_ways) -> None:
     assert len(indexed._banks) == KEPT_BANKS == 2  # the first was dropped ...
     again = indexed.bank_for(neighbourhoods[0])
     assert again is not first and len(again) == len(first)  # ... and is built again
+
+
+def test_debug_goes_to_the_place_too(two_ways) -> None:
+    world, map_file = two_ways
+    with pytest.raises(InputError, match="--goal: a place to go to"):
+        Debugger.from_files(TREE, world, map_file)
+    debugger = Debugger.from_files(TREE, world, map_file, goal="window")
+    try:
+        assert debugger.source.session.blackboard(keys.GOAL) == "window"
+    finally:
+        debugger.source.session.close()

@@ -205,7 +205,8 @@ def cmd_debug(args: argparse.Namespace) -> int:
     from vtm_bt.debugger import Debugger
 
     return Debugger.from_files(args.tree, args.world, args.map, embodiment_name=args.embodiment,
-                               tree_id=args.tree_id, seed=args.seed).repl(sys.stdin, sys.stdout)
+                               tree_id=args.tree_id, seed=args.seed,
+                               goal=args.goal).repl(sys.stdin, sys.stdout)
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -420,6 +421,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("tree", help=TREE_HELP)
     d.add_argument("--world", required=True, help=WORLD_HELP)
     d.add_argument("--map", required=True, help="the taught map file (.vtm)")
+    d.add_argument("--goal", metavar="PLACE", help="go to this place of the map (as run)")
     d.add_argument("--embodiment", help=EMBODIMENT_HELP + " (default: the tree's)")
     d.add_argument("--seed", type=seed_argument, default=0,
                    help="seeds the simulator (default 0)")

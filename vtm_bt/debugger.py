@@ -26,9 +26,11 @@ from typing import IO, Any, Protocol
 import py_trees
 from py_trees.common import Status
 
+from vtm_bt import keys
 from vtm_bt.drivers.sim import SimDriver
 from vtm_bt.embodiment.profiles import REGISTRIES, embodiment
 from vtm_bt.images import write_image
+from vtm_bt.jobs import goal_place
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.runner import Session
@@ -153,12 +155,17 @@ class Debugger:
     @classmethod
     def from_files(cls, tree: str | Path, world: str | Path, map_file: str | Path, *,
                    embodiment_name: str | None = None, tree_id: str | None = None,
-                   seed: int = 0) -> Debugger:
+                   seed: int = 0, goal: str | None = None) -> Debugger:
         """A session of ``tree`` (its BehaviorTree ``tree_id``, default the main one) against
-        the simulated ``world`` with the map ``map_file``."""
+        the simulated ``world`` with the map ``map_file``, going to the place ``goal`` (needed
+        for a map of several paths, as for ``run``)."""
         spec = load_world(world)
-        indexed = IndexedMap.from_map(load_map(map_file))
+        taught = load_map(map_file)
+        place = goal_place(taught, map_file, goal)
+        indexed = IndexedMap.from_map(taught)
         loaded = load_tree(tree, REGISTRIES, embodiment_name, tree_id=tree_id)
+        if place is not None:
+            loaded.blackboard[keys.GOAL] = place.name
         driver = SimDriver(spec, embodiment(loaded.embodiment).robot, seed=seed)
         return cls(Session(loaded, driver, indexed))
 

@@ -175,7 +175,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     loaded = load_tree(tree_file, registries, embodiment_name, tree_id=tree_id)
     emb = lookup(embodiment, loaded.embodiment, "--embodiment")
     _check_map_fits(taught, map_file, world, emb.name)
-    place = _goal_place(taught, map_file, goal)
+    place = goal_place(taught, map_file, goal)
     if place is not None:
         loaded.blackboard[keys.GOAL] = place.name
     path = lookup(world.path, taught.path, "map path") \
@@ -274,7 +274,7 @@ def _check_map_fits(taught: TaughtMap, map_file: object, world: WorldSpec | None
                          f"{taught.embodiment} (teach with --embodiment {embodiment_name})")
 
 
-def _goal_place(taught: TaughtMap, map_file: object, goal: str | None) -> Place | None:
+def goal_place(taught: TaughtMap, map_file: object, goal: str | None) -> Place | None:
     """The goal's place; refuses an unknown or empty one, and a map of several paths without
     a goal."""
     if goal is None:
