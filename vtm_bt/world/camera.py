@@ -191,7 +191,15 @@ class _Atlas:
                     level = _halve(level, axis=0)
                 column = _halve(column, axis=1)
         lit = np.clip(np.rint(np.arange(256) * lighting), 0, 255).astype(np.uint8)
-        self.data = cv2.LUT(np.concatenate(chunks), lit).ravel()
+        # each level copied in, lit, and let go: at most one atlas and one level in memory
+        # (a concatenation and a lookup table pass held three atlases: 350 MB at the building)
+        self.data = np.empty(size, dtype=np.uint8)
+        at = 0
+        chunks.reverse()
+        while chunks:
+            chunk = chunks.pop()
+            self.data[at:at + chunk.size] = lit[chunk]
+            at += chunk.size
 
 
 def _levels(n: int) -> int:
