@@ -211,6 +211,9 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
         context = RunContext(world, taught, str(map_file) if isinstance(map_file, str | Path)
                              else None, driver_name, seed, start)
         session = Session(loaded, driver, indexed_map, trace=trace, context=context)
+        routes: list[Any] = [None]  # the last route step, read while the tree runs: closing
+        # the session releases its keys (a worker process then has none left to read)
+        session.observers.append(lambda s: routes.__setitem__(0, s.blackboard(keys.ROUTE)))
         if record_file:
             from vtm_bt.recording.live import LiveRecorder
 
@@ -230,7 +233,7 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
                               map_file=map_file if isinstance(map_file, str | Path) else "-",
                               seed=seed, sim_time=driver.now(),
                               wall_time=time.monotonic() - wall, goal=place,
-                              route=session.blackboard(keys.ROUTE))
+                              route=routes[0])
         if leaf_options:
             report["leaf_options"] = {leaf: dict(v) for leaf, v in leaf_options.items()}
     finally:
