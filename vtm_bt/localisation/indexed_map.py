@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Collection
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import networkx as nx
 import numpy as np
@@ -79,10 +80,11 @@ class IndexedMap:
             self._banks.popitem(last=False)
         return self._banks[key]
 
-    @property
-    def _neighbourhood_models(self) -> set[frozenset[int]]:
+    @cached_property
+    def _neighbourhood_models(self) -> frozenset[frozenset[int]]:
+        """The model sets of the neighbourhoods (the search never changes: computed once)."""
         assert isinstance(self.search, RegionSearch)
-        return set(self.search.models.values())
+        return frozenset(self.search.models.values())
 
     def planner(self, goal: str) -> RoutePlanner:
         """The routes to the named place (one Dijkstra per goal, kept).
