@@ -139,6 +139,9 @@ def test_random_goals_start_near_locations_and_go_elsewhere(two_ways) -> None:
     everything = sorted(taught.places)
     pairs = graph_starts(world, taught, everything, 30, 3, 0.21)
     assert pairs == graph_starts(world, taught, everything, 30, 3, 0.21)  # seeded
+    # each run's pair from its own seed: chunks of an experiment compose exactly
+    assert graph_starts(world, taught, everything, 10, 13, 0.21) == pairs[10:20]
+    assert graph_starts(world, taught, everything, 10, 14, 0.21) != pairs[10:20]
     assert len({goal for _, goal in pairs}) == 3
     free = free_space(world, 0.21)
     for start, goal in pairs:

@@ -15,6 +15,7 @@ goal and the re-plans of every run, and the graph's counts in the summary.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -50,6 +51,9 @@ from vtm_bt.world.spec import WorldSpec
 GOAL_TREE = "go_to"
 MIN_GOAL_DISTANCE_M = 1.5
 START_RADIUS_M = 0.15
+PAIR_STREAM = 17
+"""Entropy mixed into a run's seed for its start/goal pair, so that the pair's random stream
+is not the simulator's (which takes the same seed)."""
 
 
 def goal_places(world: WorldSpec, taught: TaughtMap) -> list[str]:
@@ -61,20 +65,26 @@ def goal_places(world: WorldSpec, taught: TaughtMap) -> list[str]:
 
 def graph_starts(world: WorldSpec, taught: TaughtMap, goals: list[str], count: int,
                  seed: int, margin: float, tries: int = 100_000) -> list[tuple[Pose, str]]:
-    """(start pose, goal place) of ``count`` runs (see the module docstring).
+    """(start pose, goal place) of ``count`` runs (see the module docstring); run r (from 0)
+    draws its pair from its own seed ``seed + r``, so that ``count`` = 20 with ``seed`` = 20
+    gives runs 21-40 of ``count`` = 100 with ``seed`` = 0 (experiments split into chunks
+    compose exactly).
 
     Raises:
-        InputError: fewer than two places, or not enough free starts after ``tries`` draws.
+        InputError: fewer than two places, or no free start for a run after ``tries`` draws.
     """
     if len(goals) < 2:
         raise InputError(world.source or world.name, "places",
                          f"at least two places to go between, found {goals}")
-    rng = np.random.default_rng(seed)
     free = free_space(world, margin)
-    out: list[tuple[Pose, str]] = []
+    return [_pair(world, taught, goals, free, seed + r, tries) for r in range(count)]
+
+
+def _pair(world: WorldSpec, taught: TaughtMap, goals: list[str],
+          free: Callable[[float, float], bool], seed: int, tries: int) -> tuple[Pose, str]:
+    """One run's (start pose, goal place), drawn from ``seed`` alone."""
+    rng = np.random.default_rng((PAIR_STREAM, seed))
     for _ in range(tries):
-        if len(out) == count:
-            return out
         loc = taught.locations[int(rng.integers(len(taught.locations)))]
         r, a = START_RADIUS_M * math.sqrt(rng.uniform()), rng.uniform(0.0, 2.0 * math.pi)
         x, y = loc.pose.x + r * math.cos(a), loc.pose.y + r * math.sin(a)
@@ -83,9 +93,10 @@ def graph_starts(world: WorldSpec, taught: TaughtMap, goals: list[str], count: i
         place = taught.places[goal]
         if (free(x, y) and loc.index not in place.locations
                 and math.hypot(x - place.center[0], y - place.center[1]) >= MIN_GOAL_DISTANCE_M):
-            out.append((Pose(float(x), float(y), heading), goal))
+            return Pose(float(x), float(y), heading), goal
     raise InputError(world.source or world.name, "paths",
-                     f"{count} free starts near the map's locations; found {len(out)}")
+                     f"a free start near the map's locations and a place "
+                     f">= {MIN_GOAL_DISTANCE_M} m from it in {tries} draws (seed {seed})")
 
 
 @dataclass(frozen=True)
