@@ -21,9 +21,11 @@ from vtm_bt.localisation.estimate import (
     estimate_location,
     most_matches,
 )
+from vtm_bt.localisation.heading import taught_heading_turn
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.pruning import PrunedChain
 from vtm_bt.localisation.route_plan import RouteStep
+from vtm_bt.localisation.tracking import OdometryTrack
 from vtm_bt.trees.leaf_ports import EntryPort
 from vtm_bt.trees.params import NON_EMPTY, at_least, between
 from vtm_bt.vision.detection import PROPERTY_NAMES
@@ -63,6 +65,8 @@ class EstimateLocation(Leaf):
             pruned chain.
         window: metres around the last estimate that the pruned candidates lie within (0: the
             whole pruned set; ``PrunedChain``).
+        track: metres, the standard error of an estimate for the odometry track that gates
+            the candidates (0: no track; ``vtm_bt.localisation.tracking``); needs ``prune``.
     """
 
     KEYS = {keys.DETECTIONS: Access.READ, keys.ESTIMATE: Access.WRITE,
@@ -75,7 +79,8 @@ class EstimateLocation(Leaf):
                  scale: str = "log", min_shared: Annotated[int, at_least(1)] = 2,
                  min_shared_fraction: Annotated[float, between(0, 1)] = 0.5,
                  min_coverage: Annotated[float, between(0, 1)] = 0.3,
-                 window: Annotated[float, at_least(0)] = 0.0) -> None:
+                 window: Annotated[float, at_least(0)] = 0.0,
+                 track: Annotated[float, at_least(0)] = 0.0) -> None:
         super().__init__(name)
         if method not in ESTIMATORS:
             raise ValueError(f"method must be one of {ESTIMATORS}, not {method!r}")
@@ -95,11 +100,15 @@ class EstimateLocation(Leaf):
         self.min_shared_fraction = min_shared_fraction
         self.min_coverage = min_coverage
         self.window = window
+        self.track = track
 
     def setup(self, **kwargs: Any) -> None:
         self.map: IndexedMap = resource(kwargs, "indexed_map", self)
-        self.chain = PrunedChain(self.map.search, self.min_coverage, self.window) \
+        tracking = self.prune and self.track > 0.0
+        self.chain = PrunedChain(self.map.search, self.min_coverage, self.window,
+                                 OdometryTrack(self.track) if tracking else None) \
             if self.prune else None
+        self.driver: Driver | None = resource(kwargs, "driver", self) if tracking else None
         if self.method == "bag-of-words":
             try:
                 self.map.bag_of_words()
@@ -108,10 +117,12 @@ class EstimateLocation(Leaf):
 
     def update(self) -> Status:
         restart = self.read(keys.OBJECTS) is None  # someone asked for a full search
-        candidates = self.chain.candidates(restart) if self.chain else None
+        odometry = self.driver.odometry() if self.driver else None
+        candidates = self.chain.candidates(restart, odometry) if self.chain else None
         estimate = self._estimate(self.read(keys.DETECTIONS, []), candidates)
         self.bb.set(keys.ESTIMATE, estimate)
-        self.bb.set(keys.OBJECTS, self.chain.follow(estimate) if self.chain else None)
+        self.bb.set(keys.OBJECTS, self.chain.follow(estimate, odometry, self._heading(estimate))
+                    if self.chain else None)
         if estimate.location is None:
             self.feedback_message = estimate.reason
             return Status.FAILURE
@@ -120,6 +131,15 @@ class EstimateLocation(Leaf):
         self.feedback_message = (f"location {estimate.location} (d={estimate.distance:.3f}, "
                                  f"{estimate.shared}/{stored} shared{target})")
         return Status.SUCCESS
+
+    def _heading(self, estimate: Estimate) -> float | None:
+        """The robot's heading (radians, map frame) from the bearings shared with the
+        estimated location (eq. 4.9); None without a location or a shared object."""
+        if estimate.location is None or self.driver is None:
+            return None
+        location = self.map.taught.locations[estimate.location]
+        turn = taught_heading_turn(self.read(keys.DETECTIONS, []), location)
+        return None if turn is None else location.view_heading - turn
 
     def _estimate(self, detections: list, candidates: set[int] | None) -> Estimate:
         locations = self.map.taught.locations

@@ -6,9 +6,10 @@ A long experiment can run as several of ``--runs N --seed S`` with S = 0, N, 2N,
 the chunk with seed S has seed S + r - 1, so the chunks together are runs 1.. with seeds 0..,
 as one experiment's would be. Between places (``--goals random``) each run's start and goal come
 from its own seed too, so the chunks are exactly that experiment; on one path the random starts
-differ from one long experiment's (each chunk draws its own sequence). The chunks must be of one world, embodiment and tree, and their seeds
-consecutive. Writes the merged result (runs renumbered, statistics recomputed), its per-run
-table beside it (``OUT.runs.csv``) and, with ``--plot``, its figure.
+differ from one long experiment's (each chunk draws its own sequence). The chunks must be of
+one world, embodiment and tree, and their seeds consecutive. Writes the merged result (runs
+renumbered, statistics recomputed), its per-run table beside it (``OUT.runs.csv``) and, with
+``--plot``, its figure.
 """
 
 from __future__ import annotations

@@ -93,7 +93,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Go to/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","window":0.0}'),
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","track":0.0,"window":0.0}'),
         ('Go to/Visual step/FollowRoute',
          'behaviours.localisation.FollowRoute',
          '{"off_route":0.5}'),
@@ -137,7 +137,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Go to/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy"],"prune":true,"scale":"log","window":1.5}'),
+         'ties":["cov_x","cov_y","cov_xy"],"prune":true,"scale":"log","track":0.3,"window":1.5}'),
         ('Go to/Visual step/FollowRoute',
          'behaviours.localisation.FollowRoute',
          '{"off_route":0.5}'),
@@ -169,7 +169,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","window":0.0}'),
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","track":0.0,"window":0.0}'),
     ],
     'localise.yaml pioneer': [
         ('Localise',
@@ -184,7 +184,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","window":1.5}'),
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","track":0.3,"window":1.5}'),
     ],
     'nao_navigate.yaml nao': [
         ('Navigate',
@@ -219,7 +219,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","window":0.0}'),
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","track":0.0,"window":0.0}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
          '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","sharp_turn":0.0,"ste'
@@ -260,7 +260,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","window":1.5}'),
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","track":0.3,"window":1.5}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
          '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","shar'
@@ -314,7 +314,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Navigate/Visual step/Retry localisation/Localise or nudge/Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","window":0.0}'),
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","track":0.0,"window":0.0}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/SuccessIsFailure',
          'py_trees.decorators.SuccessIsFailure',
          '{}'),
@@ -370,7 +370,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Navigate/Visual step/Retry localisation/Localise or nudge/Localise/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","window":1.5}'),
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","track":0.3,"window":1.5}'),
         ('Navigate/Visual step/Retry localisation/Localise or nudge/SuccessIsFailure',
          'py_trees.decorators.SuccessIsFailure',
          '{}'),
@@ -421,7 +421,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","window":0.0}'),
+         'ties":["cov_x","cov_y","cov_xy","bearing"],"prune":true,"scale":"log","track":0.0,"window":0.0}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
          '{"dead_band":0.0,"max_turn":1.5707963267948966,"method":"eq4.9","sharp_turn":0.0,"ste'
@@ -462,7 +462,7 @@ SNAPSHOT: dict[str, list[tuple[str, str, str]]] = {
         ('Navigate/Visual step/EstimateLocation',
          'behaviours.localisation.EstimateLocation',
          '{"method":"eq4.7","min_coverage":0.3,"min_shared":2,"min_shared_fraction":0.5,"proper'
-         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","window":1.5}'),
+         'ties":["cov_x","cov_y","cov_xy"],"prune":false,"scale":"log","track":0.3,"window":1.5}'),
         ('Navigate/Visual step/CorrectOrientation',
          'behaviours.motion.CorrectOrientation',
          '{"dead_band":0.08726646259971647,"max_turn":1.5707963267948966,"method":"eq4.9","shar'

@@ -116,6 +116,24 @@ def test_the_route_turns_at_the_junction_toward_the_goal() -> None:
     assert planner.cost(N["main0"]) == pytest.approx(0.9 + 0.5 * math.pi / 2 + 0.9)
 
 
+def test_on_its_own_path_the_route_steers_the_field_heading() -> None:
+    # A field pulls a robot beside its path back onto it: its steering heading (pose.theta)
+    # differs from the view heading. Give main0 and side1 such headings.
+    pull = {N["main0"]: 0.2, N["side1"]: math.pi / 2 - 0.3}
+    locations = tuple(Location(loc.index, Pose(loc.pose.x, loc.pose.y,
+                                               pull.get(loc.index, loc.pose.theta)),
+                               False, loc.detections, view=loc.view, path=loc.path,
+                               room=loc.room) for loc in TAUGHT.locations)
+    taught = TaughtMap("w", ALL_PATHS, "nao", FeatureConfig("orb", {}), (), locations,
+                       places=TAUGHT.places)
+    planner = RoutePlanner(build_graph(taught), taught.places["top"].locations)
+    # main0 -> main2 (0.6 m) stays on main: main0's own field heading, not the polyline's 0
+    assert planner.heading(planner.route(N["main0"])) == pytest.approx(0.2)
+    assert planner.heading(planner.route(N["side1"])) == pytest.approx(math.pi / 2 - 0.3)
+    # main2 -> main3 -> side0 leaves main within 0.6 m: toward the polyline point (side1)
+    assert planner.heading(planner.route(N["main2"])) == pytest.approx(math.pi / 4)
+
+
 def test_the_same_junction_heads_elsewhere_for_another_goal() -> None:
     planner = RoutePlanner(GRAPH, TAUGHT.places["end"].locations)
     assert planner.heading(planner.route(N["side0"])) == pytest.approx(0.0)  # back east

@@ -257,6 +257,31 @@ def test_estimate_location_from_stored_detections(harness, small_map, prune: boo
     assert h.blackboard(keys.OBJECTS) == (near if prune else None)
 
 
+def test_the_odometry_track_keeps_the_estimate_moving_with_the_robot(harness,
+                                                                     small_map) -> None:
+    # The robot keeps seeing exactly what location 7 stores, but odometry says it walked 1 m
+    # on along 7's view heading: with the track, 7 is no candidate any more.
+    h = harness(tree({"EstimateLocation": {"prune": True, "track": 0.3}}), taught=small_map)
+    Blackboard.set(keys.DETECTIONS, list(small_map.locations[CENTRE].detections.values()))
+    h.tick()
+    expect(h, 1, EstimateLocation=S)
+    assert h.blackboard(keys.ESTIMATE).location == CENTRE
+    odometry = h.session.driver.odometry()
+    moved = odometry.compose(1.0, 0.0)  # 1 m straight ahead in the odometry frame
+    h.session.driver.teleport(moved, reset_odometry=True)
+    h.tick()
+    expect(h, 2, EstimateLocation=S)
+    second = h.blackboard(keys.ESTIMATE)
+    view = small_map.locations[CENTRE]
+    ahead = (view.pose.x + math.cos(view.view_heading), view.pose.y + math.sin(view.view_heading))
+    radius = 2 * math.sqrt(0.09 + 0.25 ** 2 + 0.09)  # the gate: 2 sd of prediction + estimate
+    inside = [loc.index for loc in small_map.locations
+              if math.hypot(loc.pose.x - ahead[0], loc.pose.y - ahead[1]) <= radius]
+    # the pruned candidates (the five nearest 7) inside the gate: only 10, 0.4 m ahead of 7
+    assert CENTRE not in inside and set(inside) & set(NEAR_CENTRE) == {10}
+    assert (second.location, second.candidates) == (10, 1)
+
+
 def test_estimate_location_fails_without_detections(harness, small_map) -> None:
     h = harness(tree({"EstimateLocation": {}}), taught=small_map)
     # tick 1: nothing on /perception/detections -> FAILURE, "no detections"

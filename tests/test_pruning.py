@@ -9,6 +9,7 @@ import pytest
 from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import Estimate
 from vtm_bt.localisation.pruning import PrunedChain, SearchSpace
+from vtm_bt.localisation.tracking import OdometryTrack
 from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 
@@ -83,3 +84,53 @@ def test_pruned_chain_follows_and_breaks() -> None:
     chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"))
     assert chain.follow(Estimate(9, 0.1, False, 0, 20, "ok")) is None
     assert chain.candidates() == list(range(20))
+
+
+def test_the_odometry_track_gates_the_candidates() -> None:
+    # track: estimates 0.3 m off, gate 2 sd; locations 1 m apart along x
+    chain = PrunedChain(SearchSpace(line(set())), min_coverage=0.3, track=OdometryTrack(0.3))
+    assert chain.candidates(odometry=Pose(0.0, 0.0, 0.0)) == list(range(20))  # no track yet
+    chain.follow(Estimate(5, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
+    # gate radius 2 sqrt(0.09 + 0.09) = 0.85 m around (5, 0): of 3..7 only 5
+    assert chain.candidates(odometry=Pose(0.0, 0.0, 0.0)) == [5]
+    # 1 m on: around (6, 0), radius 2 sqrt(0.09 + 0.25^2 + 0.09) = 0.98 m
+    assert chain.candidates(odometry=Pose(1.0, 0.0, 0.0)) == [6]
+    # a restart (an evasion) searches every location, still inside the gate
+    assert chain.candidates(restart=True, odometry=Pose(1.0, 0.0, 0.0)) == [6]
+    # odometry puts the robot 1 m off the line: no candidate inside; the track is reset
+    assert chain.candidates(odometry=Pose(0.0, 1.0, 0.0)) == list(range(20))
+    assert not chain.track.active
+    chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
+    assert chain.candidates(odometry=Pose(0.0, 0.0, 0.0)) == [9]
+    # a winner sharing too few of its objects breaks the chain and resets the track
+    assert chain.follow(Estimate(9, 0.1, False, 0, 20, "ok"), Pose(0.0, 0.0, 0.0)) is None
+    assert not chain.track.active and chain.candidates() == list(range(20))
+    # a failed estimate breaks the chain but keeps the track (odometry goes on)
+    chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
+    assert chain.follow(at(None), Pose(0.0, 0.0, 0.0)) is None and chain.track.active
+    assert chain.candidates(odometry=Pose(-1.0, 0.0, 0.0)) == [8]
+
+
+def test_the_track_predicts_with_odometry_and_corrects_by_gain() -> None:
+    track = OdometryTrack(measurement_sd=0.3, odometry_sd=0.25, gate_sds=2.0,
+                          heading_gain=0.3)
+    assert track.predict(Pose(0.0, 0.0, 0.0)) is None and track.gate(Pose(0, 0, 0)) is None
+    # robot at (1, 2) facing +y in the map while odometry says heading 0 at (10, 0)
+    track.update((1.0, 2.0), math.pi / 2, Pose(10.0, 0.0, 0.0))
+    xy, var = track.predict(Pose(10.4, 0.0, 0.0))  # 0.4 m along odometry x = map +y
+    assert xy == pytest.approx([1.0, 2.4]) and var == pytest.approx(0.09 + 0.1 ** 2)
+    gate = track.gate(Pose(10.4, 0.0, 0.0))
+    assert gate.radius == pytest.approx(2 * math.sqrt(0.10 + 0.09))
+    assert gate.holds(1.0, 3.27) and not gate.holds(1.0, 3.28)
+    # an estimate 0.2 m further: gain 0.10 / 0.19
+    track.update((1.0, 2.6), math.pi / 2 + 0.1, Pose(10.4, 0.0, 0.0))
+    xy, var = track.predict(Pose(10.4, 0.0, 0.0))
+    assert xy == pytest.approx([1.0, 2.4 + 0.2 * 0.10 / 0.19])
+    assert var == pytest.approx(0.10 * (1 - 0.10 / 0.19))
+    # the heading offset moved 0.3 of the way to the measured 0.1 rad more
+    xy2, _ = track.predict(Pose(11.4, 0.0, 0.0))
+    assert xy2 - xy == pytest.approx([-math.sin(0.03), math.cos(0.03)])
+    with pytest.raises(ValueError, match="heading_gain"):
+        OdometryTrack(heading_gain=0.0)
+    with pytest.raises(ValueError, match="measurement_sd"):
+        OdometryTrack(measurement_sd=0.0)

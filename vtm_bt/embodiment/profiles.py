@@ -66,12 +66,12 @@ def _bindings(yaws: tuple[float, ...], pitches: tuple[float, ...], step: float,
               turn_step: float, dead_band: float, forget_after: float, avoid_range: float,
               confirm: int, misses: int, properties: tuple[str, ...], prune: bool,
               explore_turn: float, sharp_turn: float = 0.0,
-              window: float = 0.0) -> dict[str, LeafFactory]:
+              window: float = 0.0, track: float = 0.0) -> dict[str, LeafFactory]:
     return {
         "LookAround": partial(LookAround, yaws=list(yaws), pitches=list(pitches)),
         "Detect": partial(Detect, forget_after=forget_after),
         "EstimateLocation": partial(EstimateLocation, prune=prune, properties=list(properties),
-                                    window=window),
+                                    window=window, track=track),
         "AtTarget": partial(AtTarget, confirm=confirm, misses=misses),
         "CorrectOrientation": partial(CorrectOrientation, step=turn_step, dead_band=dead_band,
                                       sharp_turn=sharp_turn),
@@ -105,6 +105,12 @@ two doorways 2 m apart saw the same name plates from both; with the whole neighb
 choose from the estimate jumped to the wrong door, the route turned into the wall there and
 6 of 20 runs gave up after ten evasions in a row. (The Nao looks around: the whole
 neighbourhood, 20 of 20.)"""
+PIONEER_TRACK = 0.3
+"""Metres, the standard error of a location estimate for the odometry track that gates the
+Pioneer's candidates when it prunes (``vtm_bt.localisation.tracking``). Walking into a room at
+the heading taught at its door, its two forward cameras went on seeing the door's location best
+for a metre and more (the route, steered from there, kept it walking that way), and it passed
+beside the room's place; facing the corridor wall its estimate jumped to the next doorway."""
 PIONEER_SHARP_TURN = 45.0
 """Degrees: a larger correction is turned on the spot, not 5 degrees per 5 cm step (which
 needs about 0.9 m to come round a right angle): corners and junctions between paths."""
@@ -118,7 +124,7 @@ EMBODIMENTS: dict[str, Embodiment] = {
         (0.0,), (0.0,), step=0.05, turn_step=5.0, dead_band=5.0, forget_after=1.0,
         avoid_range=0.5, confirm=4, misses=6, properties=DEFAULT_PROPERTIES,
         prune=PIONEER_PRUNE, explore_turn=30.0, sharp_turn=PIONEER_SHARP_TURN,
-        window=PIONEER_WINDOW)),
+        window=PIONEER_WINDOW, track=PIONEER_TRACK)),
 }
 
 REGISTRIES: dict[str, Registry] = {n: e.leaves for n, e in EMBODIMENTS.items()}

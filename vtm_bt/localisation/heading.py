@@ -18,6 +18,18 @@ from vtm_bt.mapping.model import Location
 from vtm_bt.vision.detection import Detection
 
 
+def taught_heading_turn(detections: Sequence[Detection], location: Location) -> float | None:
+    """Eq. 4.9 as a circular mean: the counter-clockwise turn (radians, [-pi, pi)) that faces
+    the robot as it was taught at ``location``, i.e. its view heading minus the robot's
+    heading now; None when no object is shared."""
+    diffs = [d.body_x - location.detections[d.model].body_x
+             for d in detections if d.model in location.detections]
+    if not diffs:
+        return None
+    angles = np.asarray(diffs, dtype=float)
+    return math.atan2(float(np.sin(angles).mean()), float(np.cos(angles).mean()))
+
+
 def heading_correction(detections: Sequence[Detection], location: Location,
                        steer: float | None = None) -> float | None:
     """Eq. 4.9 as a circular mean, plus the steering offset: the turn that faces the robot as
@@ -32,12 +44,9 @@ def heading_correction(detections: Sequence[Detection], location: Location,
     Returns:
         The counter-clockwise turn in radians, in [-pi, pi); None when no object is shared.
     """
-    diffs = [d.body_x - location.detections[d.model].body_x
-             for d in detections if d.model in location.detections]
-    if not diffs:
+    mean = taught_heading_turn(detections, location)
+    if mean is None:
         return None
-    angles = np.asarray(diffs, dtype=float)
-    mean = math.atan2(float(np.sin(angles).mean()), float(np.cos(angles).mean()))
     offset = location.steer_offset if steer is None else wrap_angle(steer
                                                                      - location.view_heading)
     return wrap_angle(mean + offset)

@@ -15,7 +15,9 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 
+from vtm_bt.geometry import Pose
 from vtm_bt.localisation.estimate import Estimate
+from vtm_bt.localisation.tracking import OdometryTrack
 from vtm_bt.mapping.model import Location
 
 
@@ -54,6 +56,15 @@ class LocationSearch:
         centre = self._locations[index].pose
         return sorted(i for i in candidates
                       if centre.distance_to(self._locations[i].pose) <= radius + 1e-9)
+
+    def position(self, index: int) -> tuple[float, float]:
+        """(x, y) metres of location ``index``."""
+        pose = self._locations[index].pose
+        return pose.x, pose.y
+
+    def view_heading(self, index: int) -> float:
+        """The heading location ``index`` was taught facing, radians."""
+        return self._locations[index].view_heading
 
     def objects(self, candidates: Collection[int]) -> frozenset[int]:
         """Model ids stored at the given locations: the only models worth searching for."""
@@ -119,25 +130,48 @@ class PrunedChain:
     ``window`` of the last estimate: an estimate cannot jump across a building's neighbourhood
     (two doorways a few metres apart look alike to a robot facing the wall between them).
 
+    With a ``track`` (``tracking.OdometryTrack``) the candidates - pruned or, after a restart,
+    every location - are further cut to those inside the track's gate around where odometry
+    puts the robot since the last estimates. A restart keeps the track (odometry saw the
+    evasion); a broken coverage guard, or a gate that holds no candidate, resets it (the robot
+    is lost), and that search is not gated.
+
     Args:
         space: the search space of the path.
         min_coverage: fraction of the winner's stored objects that must be seen to chain.
         window: metres around the last estimate the chained candidates lie within (0: all
             the space gives).
+        track: the odometry track gating the candidates (None: none).
     """
 
     def __init__(self, space: LocationSearch, min_coverage: float = 0.3,
-                 window: float = 0.0) -> None:
+                 window: float = 0.0, track: OdometryTrack | None = None) -> None:
         self.space = space
         self.min_coverage = min_coverage
         self.window = window
+        self.track = track
         self._last: Estimate | None = None
 
-    def candidates(self, restart: bool = False) -> list[int]:
-        """Location indices to compare next; every location after a restart or a break."""
+    def candidates(self, restart: bool = False, odometry: Pose | None = None) -> list[int]:
+        """Location indices to compare next; every location (inside the track's gate) after a
+        restart or a break.
+
+        Args:
+            restart: break the chain first.
+            odometry: the odometry pose now (metres, odometry frame), for the track.
+        """
         if restart:
             self._last = None
-        return self._around(self._last)
+        candidates = self._around(self._last)
+        if self.track is None or odometry is None:
+            return candidates
+        gate = self.track.gate(odometry)
+        if gate is None:
+            return candidates
+        inside = [i for i in candidates if gate.holds(*self.space.position(i))]
+        if not inside:
+            self.track.reset()
+        return inside or candidates
 
     def _around(self, last: Estimate | None) -> list[int]:
         candidates = self.space.candidates(last)
@@ -145,9 +179,24 @@ class PrunedChain:
             return self.space.within(candidates, last.location, self.window)
         return candidates
 
-    def follow(self, estimate: Estimate) -> frozenset[int] | None:
-        """Record ``estimate``; the model ids to match next, or None for all (chain broken)."""
+    def follow(self, estimate: Estimate, odometry: Pose | None = None,
+               heading: float | None = None) -> frozenset[int] | None:
+        """Record ``estimate``; the model ids to match next, or None for all (chain broken).
+
+        Args:
+            estimate: the estimate just made.
+            odometry: the odometry pose it was made at, for the track.
+            heading: the robot's heading then, radians in the map frame (None: the estimated
+                location's view heading), for the track.
+        """
         chained = (estimate.location is not None and estimate.shared
                    >= self.min_coverage * self.space.stored(estimate.location))
         self._last = estimate if chained else None
+        if self.track is not None and estimate.location is not None:
+            if not chained:
+                self.track.reset()
+            elif odometry is not None:
+                self.track.update(self.space.position(estimate.location),
+                                  self.space.view_heading(estimate.location)
+                                  if heading is None else heading, odometry)
         return self.space.objects(self._around(estimate)) if chained else None

@@ -4,11 +4,14 @@
 reversed graph, once per goal: every location then has its shortest route to the goal, so
 re-planning after a wrong turn, an evasion or a kidnapping is looking the new location up.
 
-Headings belong to the route, not to the location: from location L the robot steers toward
-the point ``lookahead`` metres further along the route's polyline (through the locations'
-positions), the same rule as a path's field (``mapping.field``) but along whichever route the
-goal asks for. At a junction that is the other path's direction (a turn on the spot); at the
-goal, L's own view heading. Radians, map frame.
+Headings belong to the route, not to the location: where the route leaves L's path within
+``lookahead`` metres (a junction, a doorway onto another path), the robot steers from location
+L toward the point ``lookahead`` metres further along the route's polyline (through the
+locations' positions): at a junction that is the other path's direction (a turn on the spot).
+While the route stays on L's path it steers L's own field heading (``mapping.field``: toward
+the point ``lookahead`` along the path's centre line), which pulls a robot beside the path
+back onto it; a polyline through the locations of a side row of the field would run parallel
+to the path and keep it beside (a doorway is narrower than the field). Radians, map frame.
 """
 
 from __future__ import annotations
@@ -78,20 +81,26 @@ class RoutePlanner:
         return tuple(reversed(path)) if path is not None else None
 
     def heading(self, route: tuple[int, ...]) -> float:
-        """The steering heading (radians) at ``route[0]``: toward the point ``lookahead``
-        metres along the route; the location's view heading at the goal or when the rest of
-        the route stays where it is (a turn on the spot is the last step)."""
+        """The steering heading (radians) at ``route[0]``: its path's field heading while the
+        route stays on that path for ``lookahead`` metres (or to its end), else toward the
+        point ``lookahead`` metres along the route (the last location's view heading when the
+        rest of the route stays where it is: a turn on the spot is the last step)."""
         nodes = self.graph.nodes
-        here = np.asarray(nodes[route[0]]["xy"], float)
-        walked, point = 0.0, here
-        for a, b in zip(route, route[1:], strict=False):
-            pa, pb = np.asarray(nodes[a]["xy"], float), np.asarray(nodes[b]["xy"], float)
-            length = float(np.hypot(*(pb - pa)))
+        xy = [np.asarray(nodes[n]["xy"], float) for n in route]
+        here, walked, point = xy[0], 0.0, xy[0]
+        for i in range(1, len(route)):
+            length = float(np.hypot(*(xy[i] - xy[i - 1])))
             if walked + length >= self.lookahead:
-                point = pa + (pb - pa) * ((self.lookahead - walked) / max(length, 1e-12))
+                point = xy[i - 1] + (xy[i] - xy[i - 1]) * ((self.lookahead - walked)
+                                                             / max(length, 1e-12))
+                ahead = route[:i + 1]
                 break
             walked += length
-            point = pb
+            point = xy[i]
+        else:
+            ahead = route
+        if all(nodes[n]["path"] == nodes[route[0]]["path"] for n in ahead):
+            return float(nodes[route[0]]["steer"])
         offset = point - here
         if float(np.hypot(*offset)) < 1e-3:
             return float(nodes[route[-1]]["view"])

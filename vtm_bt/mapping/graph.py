@@ -68,7 +68,8 @@ def spacing(taught: TaughtMap) -> float:
 def build_graph(taught: TaughtMap, rules: GraphRules = GraphRules()) -> nx.DiGraph:
     """The graph of ``taught`` (see the module docstring).
 
-    Node attributes: ``xy`` (x, y) metres, ``view`` radians, ``path``, ``room``. Edge
+    Node attributes: ``xy`` (x, y) metres, ``view`` and ``steer`` (the view heading and the
+    path field's steering heading) radians, ``path``, ``room``. Edge
     attributes: ``weight`` (metres), ``length`` (metres), ``junction`` (True between paths).
     """
     locations = taught.locations
@@ -79,7 +80,7 @@ def build_graph(taught: TaughtMap, rules: GraphRules = GraphRules()) -> nx.DiGra
     graph = nx.DiGraph()
     for loc in locations:
         graph.add_node(loc.index, xy=(loc.pose.x, loc.pose.y), view=loc.view_heading,
-                       path=loc.path or taught.path, room=loc.room)
+                       steer=loc.pose.theta, path=loc.path or taught.path, room=loc.room)
     if len(locations) < 2:
         return graph
     xy = _positions(locations)
