@@ -87,13 +87,13 @@ class CorrectOrientation(DriverAction):
         return self.actuators.turn(self.name, turn) if turn != 0.0 else None
 
     def _correction(self, location: Location) -> float | None:
-        if self.method == "bearnav":
-            frames = self.read(keys.FRAMES, [])
-            return (bearnav_correction(self.read(keys.FEATURES, []), location,
-                                       frames[0].focal_px) if frames else None)
         route = self.read(keys.ROUTE)
         steer = route.heading if route is not None and route.location == location.index \
             else None
+        if self.method == "bearnav":
+            frames = self.read(keys.FRAMES, [])
+            return (bearnav_correction(self.read(keys.FEATURES, []), location,
+                                       frames[0].focal_px, steer=steer) if frames else None)
         return heading_correction(self.read(keys.DETECTIONS, []), location, steer)
 
 

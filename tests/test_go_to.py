@@ -27,6 +27,7 @@ from vtm_bt.localisation.regions import RegionSearch
 from vtm_bt.mapping.graph import build_graph
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.mapping.model import ALL_PATHS
+from vtm_bt.replay import read_trace, summary
 from vtm_bt.world.free_space import free_space
 from vtm_bt.world.loader import load_world
 
@@ -102,11 +103,14 @@ def test_follow_route_heads_back_along_the_other_path(two_ways, harness) -> None
 def test_run_goal_turns_round_and_stops_at_the_goal(two_ways, tmp_path, capsys) -> None:
     world, map_file = two_ways
     report = tmp_path / "r.json"
+    trace = tmp_path / "run.jsonl"
     code = main(["run", str(TREE), "--world", str(world), "--map", str(map_file), "--goal",
-                 "back", "--start", "2.6,1.5,0", "--report", str(report)])
+                 "back", "--start", "2.6,1.5,0", "--report", str(report), "--trace", str(trace)])
     out = capsys.readouterr().out
     assert code == 0, out
     assert out.startswith("REACHED back: ")
+    assert json.loads(trace.read_text().splitlines()[0])["goal"] == "back"  # the header
+    assert ", goal back, " in summary(read_trace(trace))
     result = json.loads(report.read_text())
     assert result["reached"] and result["goal"] == "back"
     assert result["distance_to_target"] <= 0.52
@@ -196,5 +200,6 @@ def test_debug_goes_to_the_place_too(two_ways) -> None:
     debugger = Debugger.from_files(TREE, world, map_file, goal="window")
     try:
         assert debugger.source.session.blackboard(keys.GOAL) == "window"
+        assert debugger.source.session.header["goal"] == "window"
     finally:
         debugger.source.session.close()

@@ -146,6 +146,9 @@ def test_bearnav_correction_pairs_views_and_adds_the_steering_offset():
     assert taught_view(location, ViewFeatures("bottom", 0.0, 0.0, now_points, now_desc)) is None
     turn = bearnav_correction([now], location, 700.0)
     assert turn == pytest.approx(-math.atan(30 / 700.0) + 0.2, abs=0.003)
+    # following a route that steers 0.5 rad there: the image's turn plus 0.5 - 0.0 (the view)
+    routed = bearnav_correction([now], location, 700.0, steer=0.5)
+    assert routed == pytest.approx(-math.atan(30 / 700.0) + 0.5, abs=0.003)
     # no view taught with that camera: no correction
     assert bearnav_correction([ViewFeatures("bottom", 0.0, 0.0, now_points, now_desc)],
                               location, 700.0) is None

@@ -34,7 +34,7 @@ from vtm_bt.jobs import goal_place
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.mapping.mapfile import load_map
 from vtm_bt.runner import Session
-from vtm_bt.trace import Named, NodeInfo
+from vtm_bt.trace import Named, NodeInfo, RunContext
 from vtm_bt.trees.loader import load_tree
 from vtm_bt.world.loader import load_world
 
@@ -167,7 +167,9 @@ class Debugger:
         if place is not None:
             loaded.blackboard[keys.GOAL] = place.name
         driver = SimDriver(spec, embodiment(loaded.embodiment).robot, seed=seed)
-        return cls(Session(loaded, driver, indexed))
+        context = RunContext(spec, taught, str(map_file), "sim", seed, driver.odometry(),
+                             place.name if place is not None else None)
+        return cls(Session(loaded, driver, indexed, context=context))
 
     def _hit(self) -> str | None:
         visited = self.source.last.get("statuses", {})

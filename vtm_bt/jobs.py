@@ -209,7 +209,8 @@ def run_tree(tree_file: str | Path, world_file: str | Path | WorldSpec | None,
     recording = None
     try:
         context = RunContext(world, taught, str(map_file) if isinstance(map_file, str | Path)
-                             else None, driver_name, seed, start)
+                             else None, driver_name, seed, start,
+                             place.name if place is not None else None)
         session = Session(loaded, driver, indexed_map, trace=trace, context=context)
         routes: list[Any] = [None]  # the last route step, read while the tree runs: closing
         # the session releases its keys (a worker process then has none left to read)

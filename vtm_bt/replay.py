@@ -256,12 +256,13 @@ class ReplaySource:
 
 
 def summary(trace: Trace) -> str:
-    """One line naming what the trace recorded: tree, world, map, driver, seed, ticks."""
+    """One line naming what the trace recorded: tree, world, map, driver, seed, goal, ticks."""
     header = trace.header
     tree, world, taught = header.get("tree", {}), header.get("world"), header.get("map")
     parts = [f"tree {tree.get('name')} ({len(trace.nodes)} nodes, {tree.get('embodiment')})",
              f"world {world['name']}" if world else "no world",
              f"map {taught.get('file') or taught.get('world')}" if taught else "no map",
              f"driver {header.get('driver')}", f"seed {header.get('seed')}",
+             *([f"goal {header['goal']}"] if header.get("goal") else []),
              f"{len(trace.ticks)} ticks"]
     return f"replaying {trace.source}: " + ", ".join(parts)

@@ -196,6 +196,7 @@ class RunContext:
         driver: ``"sim"`` or the robot driver's URL; None when unknown.
         seed: the run's seed (the simulator's noise); None when unknown.
         start: the start pose (metres, radians), or None when unknown.
+        goal: the place the run went to (``run --goal``), or None.
     """
 
     world: WorldSpec | None = None
@@ -204,6 +205,7 @@ class RunContext:
     driver: str | None = None
     seed: int | None = None
     start: Pose | None = None
+    goal: str | None = None
 
 
 def trace_header(nodes: NodeIndex, loaded: LoadedTree, context: RunContext,
@@ -214,7 +216,7 @@ def trace_header(nodes: NodeIndex, loaded: LoadedTree, context: RunContext,
         nodes: the tree's nodes (those the tick records name).
         loaded: the loaded tree (its name, file, BehaviorTree ID, embodiment and the origin
             of every node).
-        context: the run's world, map, driver, seed and start.
+        context: the run's world, map, driver, seed, start and goal.
         tick_period: seconds between ticks.
     """
     world, taught = context.world, context.taught
@@ -232,7 +234,8 @@ def trace_header(nodes: NodeIndex, loaded: LoadedTree, context: RunContext,
             "embodiment": taught.embodiment, "features": taught.features.name,
             "locations": len(taught.locations), "models": len(taught.models)},
         "driver": context.driver, "seed": context.seed,
-        "start": pose_or_none(context.start), "tick_period": tick_period,
+        "start": pose_or_none(context.start), "goal": context.goal,
+        "tick_period": tick_period,
     }
 
 

@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from vtm_bt.geometry import wrap_angle
+from vtm_bt.localisation.heading import steer_offset
 from vtm_bt.mapping.model import Location
 from vtm_bt.vision.model import ViewFeatures
 
@@ -71,13 +72,16 @@ def taught_view(location: Location, now: ViewFeatures) -> ViewFeatures | None:
 
 
 def bearnav_correction(views: Sequence[ViewFeatures], location: Location, focal_px: float,
-                       bin_px: float = 10.0, min_votes: int = 3) -> float | None:
-    """The Bearnav turn against the views taught at ``location``, plus its steering offset.
+                       bin_px: float = 10.0, min_votes: int = 3,
+                       steer: float | None = None) -> float | None:
+    """The Bearnav turn against the views taught at ``location``, plus the steering offset.
 
     Args:
         views: the current images' features (every view of the look-around).
         location: the estimated location, with its taught views.
         focal_px: the cameras' focal distance, pixels.
+        steer: the heading to steer along from there, radians in the map frame (a route's);
+            None: the location's own (``heading.steer_offset``).
 
     Returns:
         The counter-clockwise turn in radians, in [-pi, pi); None with fewer than
@@ -88,4 +92,4 @@ def bearnav_correction(views: Sequence[ViewFeatures], location: Location, focal_
               for now in views if (taught := taught_view(location, now)) is not None]
     turn = bearnav_turn(np.concatenate(shifts) if shifts else np.zeros(0), focal_px, bin_px,
                         min_votes)
-    return None if turn is None else wrap_angle(turn + location.steer_offset)
+    return None if turn is None else wrap_angle(turn + steer_offset(location, steer))

@@ -45,11 +45,14 @@ def heading_correction(detections: Sequence[Detection], location: Location,
         The counter-clockwise turn in radians, in [-pi, pi); None when no object is shared.
     """
     mean = taught_heading_turn(detections, location)
-    if mean is None:
-        return None
-    offset = location.steer_offset if steer is None else wrap_angle(steer
-                                                                     - location.view_heading)
-    return wrap_angle(mean + offset)
+    return None if mean is None else wrap_angle(mean + steer_offset(location, steer))
+
+
+def steer_offset(location: Location, steer: float | None = None) -> float:
+    """What a correction adds to face the steering heading instead of the taught view heading:
+    ``steer`` (radians, map frame; a route's) minus the location's view heading, or the
+    location's own steering offset when ``steer`` is None."""
+    return location.steer_offset if steer is None else wrap_angle(steer - location.view_heading)
 
 
 def fixed_step_turn(correction: float, step: float, dead_band: float) -> float:
