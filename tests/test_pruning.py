@@ -20,8 +20,9 @@ def det(model: int) -> Detection:
 
 
 def line(targets: set[int]) -> list[Location]:
-    # Location i sits at x = i metres and stores models i and i + 100.
-    return [Location(i, Pose(float(i), 0.0, math.pi / 2), i in targets,
+    # Location i sits at x = i metres facing along the line (east) and stores models i and
+    # i + 100.
+    return [Location(i, Pose(float(i), 0.0, 0.0), i in targets,
                      {i: det(i), i + 100: det(i + 100)}) for i in range(20)]
 
 
@@ -97,12 +98,21 @@ def test_the_odometry_track_gates_the_candidates() -> None:
     assert chain.candidates(odometry=Pose(1.0, 0.0, 0.0)) == [6]
     # a restart (an evasion) searches every location, still inside the gate
     assert chain.candidates(restart=True, odometry=Pose(1.0, 0.0, 0.0)) == [6]
-    # odometry puts the robot 1 m off the line: no candidate inside; the track is reset
-    assert chain.candidates(odometry=Pose(0.0, 1.0, 0.0)) == list(range(20))
+    # turned round on the spot: no location there faces that way; those in the disc then
+    assert chain.candidates(odometry=Pose(1.0, 0.0, math.pi)) == [6]
+    assert chain.track.active
+    # odometry puts the robot 1.5 m off the line (gate radius 2 sqrt(0.09 + 0.375^2 + 0.09)
+    # = 1.13 m): no candidate inside; the track is reset
+    assert chain.candidates(odometry=Pose(1.0, 1.5, 0.0)) == list(range(20))
     assert not chain.track.active
     chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
     assert chain.candidates(odometry=Pose(0.0, 0.0, 0.0)) == [9]
-    # a winner sharing too few of its objects breaks the chain and resets the track
+    # a winner sharing too few of its objects breaks the chain (a full search, in the gate);
+    # the third in a row resets the track too
+    for _ in range(2):
+        assert chain.follow(Estimate(9, 0.1, False, 0, 20, "ok"), Pose(0.0, 0.0, 0.0)) is None
+        assert chain.track.active
+        assert chain.candidates(odometry=Pose(0.0, 0.0, 0.0)) == [9]
     assert chain.follow(Estimate(9, 0.1, False, 0, 20, "ok"), Pose(0.0, 0.0, 0.0)) is None
     assert not chain.track.active and chain.candidates() == list(range(20))
     # a failed estimate breaks the chain but keeps the track (odometry goes on)
@@ -121,7 +131,10 @@ def test_the_track_predicts_with_odometry_and_corrects_by_gain() -> None:
     assert xy == pytest.approx([1.0, 2.4]) and var == pytest.approx(0.09 + 0.1 ** 2)
     gate = track.gate(Pose(10.4, 0.0, 0.0))
     assert gate.radius == pytest.approx(2 * math.sqrt(0.10 + 0.09))
-    assert gate.holds(1.0, 3.27) and not gate.holds(1.0, 3.28)
+    assert gate.holds(1.0, 3.27, math.pi / 2) and not gate.holds(1.0, 3.28, math.pi / 2)
+    # headings within 60 degrees of the predicted one (+y)
+    assert gate.heading == pytest.approx(math.pi / 2)
+    assert gate.holds(1.0, 2.4, math.radians(149)) and not gate.holds(1.0, 2.4, math.radians(151))
     # an estimate 0.2 m further: gain 0.10 / 0.19
     track.update((1.0, 2.6), math.pi / 2 + 0.1, Pose(10.4, 0.0, 0.0))
     xy, var = track.predict(Pose(10.4, 0.0, 0.0))
@@ -130,7 +143,26 @@ def test_the_track_predicts_with_odometry_and_corrects_by_gain() -> None:
     # the heading offset moved 0.3 of the way to the measured 0.1 rad more
     xy2, _ = track.predict(Pose(11.4, 0.0, 0.0))
     assert xy2 - xy == pytest.approx([-math.sin(0.03), math.cos(0.03)])
+    # an estimate whose heading disagrees by more than 60 degrees is not folded in
+    assert not track.update((5.0, 5.0), -math.pi / 2, Pose(10.4, 0.0, 0.0))
+    assert track.predict(Pose(11.4, 0.0, 0.0))[0] == pytest.approx(xy2)
+    assert track.heading(Pose(10.4, 0.0, 0.5)) == pytest.approx(math.pi / 2 + 0.03 + 0.5)
     with pytest.raises(ValueError, match="heading_gain"):
         OdometryTrack(heading_gain=0.0)
     with pytest.raises(ValueError, match="measurement_sd"):
         OdometryTrack(measurement_sd=0.0)
+    with pytest.raises(ValueError, match="heading_tolerance"):
+        OdometryTrack(heading_tolerance=0.0)
+
+
+def test_the_gate_keeps_the_locations_taught_facing_the_robots_way() -> None:
+    # the same corridor spot taught both ways: 0 facing east, 1 facing west, 0.1 m apart
+    both = [Location(0, Pose(0.0, 0.0, 0.0), False, {1: det(1), 2: det(2)}),
+            Location(1, Pose(0.0, 0.1, math.pi), False, {3: det(3), 4: det(4)}),
+            Location(2, Pose(5.0, 0.0, 0.0), False, {5: det(5), 6: det(6)})]
+    chain = PrunedChain(SearchSpace(both, fraction=1.0), min_coverage=0.3,
+                        track=OdometryTrack(0.3))
+    chain.follow(Estimate(0, 0.1, False, 2, 3, "ok"), Pose(0.0, 0.0, 0.0), heading=0.1)
+    assert chain.candidates(odometry=Pose(0.0, 0.0, 0.0)) == [0]
+    # turned round on the spot (odometry says so): the west-facing one
+    assert chain.candidates(odometry=Pose(0.0, 0.0, math.pi)) == [1]

@@ -116,6 +116,10 @@ class SearchSpace(LocationSearch):
         return sorted(set(self._nearest(index, self.near_target)) | self._targets)
 
 
+LOST_AFTER = 3
+"""Winners in a row breaking the coverage guard after which the odometry track is reset."""
+
+
 class PrunedChain:
     """The chain of pruned searches while repeating a path, and the rule that breaks it.
 
@@ -131,10 +135,13 @@ class PrunedChain:
     (two doorways a few metres apart look alike to a robot facing the wall between them).
 
     With a ``track`` (``tracking.OdometryTrack``) the candidates - pruned or, after a restart,
-    every location - are further cut to those inside the track's gate around where odometry
-    puts the robot since the last estimates. A restart keeps the track (odometry saw the
-    evasion); a broken coverage guard, or a gate that holds no candidate, resets it (the robot
-    is lost), and that search is not gated.
+    every location - are further cut to those inside the track's gate: near where odometry
+    puts the robot since the last estimates, taught facing about the way it faces (or, when no
+    location there was, facing any way: an evasion turned the robot). A restart keeps the
+    track (odometry saw the evasion); a broken coverage guard, or a gate that holds no
+    candidate, resets it (the robot is lost), and that search is not gated; so do
+    ``LOST_AFTER`` winners in a row that break the coverage guard (one alone is often a
+    robot that an evasion left facing elsewhere, not a lost one).
 
     Args:
         space: the search space of the path.
@@ -151,6 +158,7 @@ class PrunedChain:
         self.window = window
         self.track = track
         self._last: Estimate | None = None
+        self._uncovered = 0  # winners in a row that broke the coverage guard
 
     def candidates(self, restart: bool = False, odometry: Pose | None = None) -> list[int]:
         """Location indices to compare next; every location (inside the track's gate) after a
@@ -168,7 +176,10 @@ class PrunedChain:
         gate = self.track.gate(odometry)
         if gate is None:
             return candidates
-        inside = [i for i in candidates if gate.holds(*self.space.position(i))]
+        inside = [i for i in candidates
+                  if gate.holds(*self.space.position(i), self.space.view_heading(i))]
+        if not inside:  # facing where nothing was taught (an evasion turned it): the disc
+            inside = [i for i in candidates if gate.holds(*self.space.position(i))]
         if not inside:
             self.track.reset()
         return inside or candidates
@@ -193,9 +204,10 @@ class PrunedChain:
                    >= self.min_coverage * self.space.stored(estimate.location))
         self._last = estimate if chained else None
         if self.track is not None and estimate.location is not None:
-            if not chained:
+            self._uncovered = 0 if chained else self._uncovered + 1
+            if self._uncovered >= LOST_AFTER:
                 self.track.reset()
-            elif odometry is not None:
+            elif chained and odometry is not None:
                 self.track.update(self.space.position(estimate.location),
                                   self.space.view_heading(estimate.location)
                                   if heading is None else heading, odometry)

@@ -16,8 +16,13 @@ per metre); each estimate - the stored location's position, ``measurement_sd`` m
 pulls it back by the Kalman gain, and the robot's heading measured from the shared objects'
 bearings (eq. 4.9 against the location's view heading) corrects the offset. The *gate* is the
 disc of ``gate_sds`` standard deviations (prediction and measurement together) around the
-predicted position: the candidates of the next estimate are the locations inside it. A locked
-estimate falls out of the gate as the prediction walks on; a jump ahead is never a candidate.
+predicted position, and the headings within ``heading_tolerance`` of the predicted heading:
+the candidates of the next estimate are the locations inside the disc taught facing within
+the tolerance (narrow cameras see other things from a location taught facing another way). A
+locked estimate falls out of the gate as the prediction walks on; a jump ahead is never a
+candidate. An estimate whose measured heading disagrees with the predicted one by more than
+the tolerance is not folded in (a location taught facing the other way that happened to share
+some objects would turn the frames' offset round).
 
 Pure numpy: positions as (x, y) arrays, odometry as ``geometry.Pose``; no I/O.
 """
@@ -39,14 +44,22 @@ class Gate:
     Attributes:
         centre: (x, y) metres, the predicted position.
         radius: metres.
+        heading: the predicted heading, radians in the map frame.
+        tolerance: radians either side of ``heading``.
     """
 
     centre: tuple[float, float]
     radius: float
+    heading: float
+    tolerance: float
 
-    def holds(self, x: float, y: float) -> bool:
-        """Whether (x, y) metres lies inside the disc."""
-        return math.hypot(x - self.centre[0], y - self.centre[1]) <= self.radius + 1e-9
+    def holds(self, x: float, y: float, heading: float | None = None) -> bool:
+        """Whether a location at (x, y) metres lies inside the disc and, unless ``heading``
+        is None, was taught facing (``heading``, radians) within the tolerance of the
+        predicted heading."""
+        return (math.hypot(x - self.centre[0], y - self.centre[1]) <= self.radius + 1e-9
+                and (heading is None
+                     or abs(wrap_angle(heading - self.heading)) <= self.tolerance + 1e-9))
 
 
 class OdometryTrack:
@@ -57,17 +70,24 @@ class OdometryTrack:
         odometry_sd: standard error of the odometry per metre moved (metres per metre).
         gate_sds: radius of the gate in standard deviations of (prediction + estimate).
         heading_gain: weight of each heading measurement in the map-odometry offset, 0-1.
+        heading_tolerance: radians; the gate's headings either side of the predicted one, and
+            the largest disagreement of a measured heading that is folded in.
 
     Raises:
-        ValueError: a non-positive standard error or gate, or a gain outside (0, 1].
+        ValueError: a non-positive standard error, gate or tolerance, or a gain outside
+            (0, 1].
     """
 
     def __init__(self, measurement_sd: float = 0.3, odometry_sd: float = 0.25,
-                 gate_sds: float = 2.0, heading_gain: float = 0.3) -> None:
+                 gate_sds: float = 2.0, heading_gain: float = 0.3,
+                 heading_tolerance: float = math.radians(60.0)) -> None:
         if measurement_sd <= 0.0 or odometry_sd < 0.0 or gate_sds <= 0.0:
             raise ValueError("measurement_sd and gate_sds must be > 0, odometry_sd >= 0")
         if not 0.0 < heading_gain <= 1.0:
             raise ValueError("heading_gain must lie in (0, 1]")
+        if heading_tolerance <= 0.0:
+            raise ValueError("heading_tolerance must be > 0 radians")
+        self.heading_tolerance = heading_tolerance
         self.measurement_var = measurement_sd ** 2
         self.odometry_sd = odometry_sd
         self.gate_sds = gate_sds
@@ -105,16 +125,24 @@ class OdometryTrack:
             return None
         xy, var = predicted
         return Gate((float(xy[0]), float(xy[1])),
-                    self.gate_sds * math.sqrt(var + self.measurement_var))
+                    self.gate_sds * math.sqrt(var + self.measurement_var),
+                    self.heading(odometry), self.heading_tolerance)
 
-    def update(self, xy: tuple[float, float], heading: float, odometry: Pose) -> None:
+    def heading(self, odometry: Pose) -> float:
+        """The robot's heading in the map frame at the ``odometry`` pose, radians."""
+        return wrap_angle(self._offset + odometry.theta)
+
+    def update(self, xy: tuple[float, float], heading: float, odometry: Pose) -> bool:
         """Fold in an estimate: the location's position (metres) and the robot's heading
-        there (radians, map frame), made at the ``odometry`` pose."""
+        there (radians, map frame), made at the ``odometry`` pose. Returns False, changing
+        nothing, when the heading disagrees with the predicted one beyond the tolerance."""
         measured = np.asarray(xy, float)
         offset = wrap_angle(heading - odometry.theta)
         predicted = self.predict(odometry)
         if predicted is None:
             self._xy, self._var, self._offset = measured, self.measurement_var, offset
+        elif abs(wrap_angle(offset - self._offset)) > self.heading_tolerance:
+            return False
         else:
             prior, var = predicted
             gain = var / (var + self.measurement_var)
@@ -124,3 +152,4 @@ class OdometryTrack:
                                       * wrap_angle(offset - self._offset))
         self._odometry = odometry
         self.updates += 1
+        return True
