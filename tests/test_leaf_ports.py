@@ -2,10 +2,13 @@
 parameters (``Annotated`` checks read by ``vtm_bt.trees.params``).
 
 Navigation results are measured on the shipped trees, so they must tick exactly as they did
-before the ports came in: ``data/trees/shipped_ticks.json`` was written by :func:`record` from
-the code before this change (every shipped tree on both embodiments, on a small world taught
-with ORB in a second: each tick's statuses, one letter per node, and a digest of the whole
-blackboard), and every tick must still match it.
+before the ports came in: ``data/trees/shipped_ticks.json`` was written by :func:`record` (every
+shipped tree on both embodiments, on a small world taught with ORB in a second: each tick's
+statuses, one letter per node, and a digest of the whole blackboard), and every tick must still
+match it. The digests hold the detections, whose last digits depend on OpenCV's ORB and FLANN:
+the file records the OpenCV version it was written with (first before the ports came
+in, then again, the statuses unchanged, with 5.1.0 when that was released), and with another
+version only the statuses are compared.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import pytest
 from py_trees.blackboard import Blackboard
@@ -128,11 +132,16 @@ def tiny_map(tiny_world: WorldSpec) -> TaughtMap:
 
 @pytest.mark.parametrize("case", CASES)
 def test_shipped_trees_tick_as_before(harness, tiny_world, tiny_map, case: str) -> None:
-    expected = json.loads(SNAPSHOT.read_text(encoding="utf-8"))[case]
+    snapshot = json.loads(SNAPSHOT.read_text(encoding="utf-8"))
+    expected = snapshot["cases"][case]
+    same_opencv = snapshot["opencv"] == cv2.__version__
     got = record(harness, case, tiny_world, tiny_map)
     assert got["paths"] == expected["paths"]
     for tick, (now, before) in enumerate(zip(got["ticks"], expected["ticks"], strict=True), 1):
-        assert now == before, f"{case}: tick {tick} differs"
+        if same_opencv:
+            assert now == before, f"{case}: tick {tick} differs"
+        else:  # the detections' last digits are OpenCV's: the statuses only
+            assert now.split()[0] == before.split()[0], f"{case}: tick {tick}'s statuses differ"
 
 
 # --- the ports: declared once, read by both dialects -------------------------------------------
