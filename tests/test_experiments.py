@@ -8,6 +8,7 @@ import argparse
 import io
 import json
 import math
+from importlib.metadata import version
 
 import numpy as np
 import pytest
@@ -157,6 +158,9 @@ def test_quick_experiment_writes_json_and_plot(name, cache, tmp_path, capsys):
     assert args.func(args) == 0
     result = json.loads((tmp_path / "r.json").read_text())
     assert KEYS[name] <= result.keys()
+    # what the numbers depend on, as installed here
+    assert result["environment"]["opencv-contrib-python-headless"] == version(
+        "opencv-contrib-python-headless") and result["environment"]["python"].startswith("3.")
     assert (tmp_path / "r.png").read_bytes().startswith(b"\x89PNG")
     assert (tmp_path / "r.png").stat().st_size > 1000
     # the figure again from the saved result, as a vector file, without running anything

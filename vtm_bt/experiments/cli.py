@@ -297,6 +297,27 @@ def cmd_replot(args: argparse.Namespace) -> int:
     return 0
 
 
+ENVIRONMENT_PACKAGES = ("vtm-bt", "opencv-contrib-python-headless", "numpy", "pymunk",
+                        "py_trees", "scipy", "networkx")
+"""The packages whose versions a result records: the numbers depend on them (OpenCV's ORB
+and FLANN above all)."""
+
+
+def environment() -> dict[str, str | None]:
+    """Python's version and those of ``ENVIRONMENT_PACKAGES`` in this process (None: not
+    installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+    from platform import python_version
+
+    found: dict[str, str | None] = {"python": python_version()}
+    for name in ENVIRONMENT_PACKAGES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = None
+    return found
+
+
 def cmd_experiment(args: argparse.Namespace) -> int:
     """Run ``vtm-bt experiment``; exit 0 (the numbers are the result, not a verdict)."""
     from vtm_bt.errors import InputError
@@ -317,6 +338,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     with open_pool(args.executor, args.workers) as pool:  # no scheduler fails now, too
         result, table, plot = run_experiment(args, pool)
     result["wall_time_s"] = round(time.monotonic() - started, 1)
+    result["environment"] = environment()
     print(table(result))
     print(f"{args.name} took {result['wall_time_s']:.1f} s")
     if args.json:
