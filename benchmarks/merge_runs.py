@@ -7,9 +7,9 @@ the chunk with seed S has seed S + r - 1, so the chunks together are runs 1.. wi
 as one experiment's would be. Between places (``--goals random``) each run's start and goal come
 from its own seed too, so the chunks are exactly that experiment; on one path the random starts
 differ from one long experiment's (each chunk draws its own sequence). The chunks must be of
-one world, embodiment and tree, and their seeds consecutive. Writes the merged result (runs
-renumbered, statistics recomputed), its per-run table beside it (``OUT.runs.csv``) and, with
-``--plot``, its figure.
+one world, embodiment, tree and environment (package versions), and their seeds consecutive.
+Writes the merged result (runs renumbered, statistics recomputed), its per-run table beside it
+(``OUT.runs.csv``) and, with ``--plot``, its figure.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 from vtm_bt.experiments.navigation import plot, summarise  # noqa: E402
 from vtm_bt.experiments.runs_table import runs_csv  # noqa: E402
 
-SAME = ("experiment", "world", "embodiment", "tree", "goals")
+SAME = ("experiment", "world", "embodiment", "tree", "goals", "environment")
 
 
 def merge(chunks: list[dict]) -> dict:
