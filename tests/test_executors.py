@@ -181,12 +181,22 @@ def test_the_progress_bar_counts_the_runs_the_cluster_finished(cluster, monkeypa
 
 
 def test_ctrl_c_cancels_the_outstanding_runs(cluster):
-    timer = threading.Timer(1.5, os.kill, (os.getpid(), signal.SIGINT))
-    started = time.monotonic()
-    timer.start()
+    sent: list[float] = []
+
+    def interrupt_once_running() -> None:
+        # Ctrl-C half a second after the scheduler holds the runs: a fixed delay from the
+        # start raced the client's connection on a loaded machine
+        deadline = time.monotonic() + 30.0
+        while not cluster.scheduler.tasks and time.monotonic() < deadline:
+            time.sleep(0.02)
+        time.sleep(0.5)
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt_once_running, daemon=True).start()
     with pytest.raises(KeyboardInterrupt):
         run_jobs(time.sleep, [2.0] * 10, executor=executor_of(cluster), quiet=True)
-    assert time.monotonic() - started < 5.0  # not the 10 s the runs take on two workers
+    assert sent and time.monotonic() - sent[0] < 5.0  # not the 10 s the runs take
     deadline = time.monotonic() + 10
     while cluster.scheduler.tasks and time.monotonic() < deadline:
         time.sleep(0.1)
