@@ -181,29 +181,26 @@ def test_the_progress_bar_counts_the_runs_the_cluster_finished(cluster, monkeypa
 
 
 def test_ctrl_c_cancels_the_outstanding_runs(cluster):
+    # Python's own Ctrl-C handler: another test of the suite may have left one of its own
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     sent: list[float] = []
 
-    raised = threading.Event()
-
     def interrupt_once_running() -> None:
-        # Ctrl-C half a second after the scheduler holds the runs (a fixed delay from the start
-        # raced the client's connection on a loaded machine), again every 0.5 s until it
-        # lands: in the full suite on a loaded machine a first one was once swallowed
+        # Ctrl-C half a second after the scheduler holds the runs: a fixed delay from the
+        # start raced the client's connection on a loaded machine
         deadline = time.monotonic() + 30.0
         while not cluster.scheduler.tasks and time.monotonic() < deadline:
             time.sleep(0.02)
-        while not raised.is_set() and len(sent) < 4:
-            time.sleep(0.5)
-            if not raised.is_set():
-                sent.append(time.monotonic())
-                os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.5)
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
 
-    threading.Thread(target=interrupt_once_running, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt):
-        try:
+    try:
+        threading.Thread(target=interrupt_once_running, daemon=True).start()
+        with pytest.raises(KeyboardInterrupt):
             run_jobs(time.sleep, [2.0] * 10, executor=executor_of(cluster), quiet=True)
-        finally:
-            raised.set()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert sent and time.monotonic() - sent[0] < 5.0  # not the 10 s the runs take
     deadline = time.monotonic() + 10
     while cluster.scheduler.tasks and time.monotonic() < deadline:
