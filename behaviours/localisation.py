@@ -119,9 +119,11 @@ class EstimateLocation(Leaf):
         restart = self.read(keys.OBJECTS) is None  # someone asked for a full search
         odometry = self.driver.odometry() if self.driver else None
         candidates = self.chain.candidates(restart, odometry) if self.chain else None
-        estimate = self._estimate(self.read(keys.DETECTIONS, []), candidates)
+        detections = self.read(keys.DETECTIONS, [])
+        estimate = self._estimate(detections, candidates)
         self.bb.set(keys.ESTIMATE, estimate)
-        self.bb.set(keys.OBJECTS, self.chain.follow(estimate, odometry, self._heading(estimate))
+        self.bb.set(keys.OBJECTS, self.chain.follow(estimate, odometry,
+                                                    self._heading(estimate, detections))
                     if self.chain else None)
         if estimate.location is None:
             self.feedback_message = estimate.reason
@@ -132,13 +134,14 @@ class EstimateLocation(Leaf):
                                  f"{estimate.shared}/{stored} shared{target})")
         return Status.SUCCESS
 
-    def _heading(self, estimate: Estimate) -> float | None:
-        """The robot's heading (radians, map frame) from the bearings shared with the
-        estimated location (eq. 4.9); None without a location or a shared object."""
+    def _heading(self, estimate: Estimate, detections: list) -> float | None:
+        """The robot's heading (radians, map frame) from the bearings ``detections`` share
+        with the estimated location (eq. 4.9); None without a track, a location or a shared
+        object."""
         if estimate.location is None or self.driver is None:
             return None
         location = self.map.taught.locations[estimate.location]
-        turn = taught_heading_turn(self.read(keys.DETECTIONS, []), location)
+        turn = taught_heading_turn(detections, location)
         return None if turn is None else location.view_heading - turn
 
     def _estimate(self, detections: list, candidates: set[int] | None) -> Estimate:

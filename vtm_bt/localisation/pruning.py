@@ -137,11 +137,11 @@ class PrunedChain:
     With a ``track`` (``tracking.OdometryTrack``) the candidates - pruned or, after a restart,
     every location - are further cut to those inside the track's gate: near where odometry
     puts the robot since the last estimates, taught facing about the way it faces (or, when no
-    location there was, facing any way: an evasion turned the robot). A restart keeps the
-    track (odometry saw the evasion); a broken coverage guard, or a gate that holds no
-    candidate, resets it (the robot is lost), and that search is not gated; so do
-    ``LOST_AFTER`` winners in a row that break the coverage guard (one alone is often a
-    robot that an evasion left facing elsewhere, not a lost one).
+    location there was, facing any way: an evasion turned the robot). A restart, a failed
+    estimate and a single winner that breaks the coverage guard keep the track (odometry saw
+    the evasion; one such winner is often a robot an evasion left facing elsewhere); it is
+    reset (the robot is lost) after ``LOST_AFTER`` such winners in a row, and when its gate
+    holds no candidate (that search is then not gated).
 
     Args:
         space: the search space of the path.
