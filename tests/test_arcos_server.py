@@ -125,6 +125,11 @@ def test_a_p3dx_counts_in_its_own_units_and_the_driver_reads_them_as_aria(room):
     assert (driver.odometry().x, driver.odometry().y) == pytest.approx((1.0, 1.0), abs=0.001)
     driver.walk(0.3)
     wait_until_idle(driver, timeout=5.0, period=0.01)
+    # The SIP that ends the move may precede the encoders' last update: wait for the next one.
+    deadline = time.monotonic() + 2.0
+    while (abs(driver.odometry().x - server.encoders.pose.x) > 0.001
+           and time.monotonic() < deadline):
+        time.sleep(0.02)
     wheels = server.encoders.pose
     assert driver.odometry().x == pytest.approx(wheels.x, abs=0.001)  # 0.485 mm resolution
     assert driver.odometry().x == pytest.approx(1.3, abs=0.003)

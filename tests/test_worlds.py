@@ -55,18 +55,17 @@ def box_edges(center, size, angle) -> np.ndarray:
     return np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)
 
 
-def crosses(p: np.ndarray, q: np.ndarray, segments: np.ndarray) -> bool:
-    """Whether the open segment p-q properly crosses any of the (K, 2, 2) segments."""
-    if len(segments) == 0:
-        return False
-    a, b = segments[:, 0], segments[:, 1]
-    r, s = q - p, b - a
-    denom = r[0] * s[:, 1] - r[1] * s[:, 0]
+def crossing(eye: np.ndarray, points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """(R, K) whether the open segment eye-points[r] properly crosses segments[k] ((K, 2, 2))."""
+    a, b = segments[None, :, 0], segments[None, :, 1]
+    r, s = (points - eye)[:, None], b - a
+    denom = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
     ok = np.abs(denom) > 1e-12
-    ap = a - p
-    t = np.where(ok, (ap[:, 0] * s[:, 1] - ap[:, 1] * s[:, 0]) / np.where(ok, denom, 1), -1)
-    u = np.where(ok, (ap[:, 0] * r[1] - ap[:, 1] * r[0]) / np.where(ok, denom, 1), -1)
-    return bool(np.any(ok & (t > 1e-6) & (t < 1 - 1e-6) & (u >= 0) & (u <= 1)))
+    ap = a - eye
+    safe = np.where(ok, denom, 1)
+    t = np.where(ok, (ap[..., 0] * s[..., 1] - ap[..., 1] * s[..., 0]) / safe, -1)
+    u = np.where(ok, (ap[..., 0] * r[..., 1] - ap[..., 1] * r[..., 0]) / safe, -1)
+    return ok & (t > 1e-6) & (t < 1 - 1e-6) & (u >= 0) & (u <= 1)
 
 
 def view_points(landmark) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -86,28 +85,39 @@ def view_points(landmark) -> list[tuple[np.ndarray, np.ndarray]]:
     return samples
 
 
-def visible_landmarks(world, x: float, y: float, heading: float) -> list[str]:
-    """Names of landmarks a Nao at (x, y) sees somewhere in its head sweep."""
-    eye = np.array([x, y])
-    occluders = [wall_segments(world)]
-    occluders += [box_edges(o.center, o.size, o.angle) for o in world.obstacles
+class Sightlines:
+    """What blocks the view in one world: every landmark's surface samples (point, normal,
+    owner) and every occluding segment (walls, box obstacles, box landmarks) with its owner
+    (-1 for walls and obstacles), so that a landmark never hides itself."""
+
+    def __init__(self, world) -> None:
+        self.names = [lm.name for lm in world.landmarks]
+        samples = [(p, n, i) for i, lm in enumerate(world.landmarks) for p, n in view_points(lm)]
+        self.points = np.array([p for p, _, _ in samples])
+        self.normals = np.array([n for _, n, _ in samples])
+        self.owner = np.array([i for _, _, i in samples])
+        parts = [(wall_segments(world), -1)]
+        parts += [(box_edges(o.center, o.size, o.angle), -1) for o in world.obstacles
                   if o.kind == "box"]
-    names = []
-    for lm in world.landmarks:
-        others = occluders + [box_edges(o.center, o.size, o.angle) for o in world.landmarks
-                              if o.kind == "box" and o is not lm]
-        blockers = np.concatenate(others)
-        for point, normal in view_points(lm):
-            ray = point - eye
-            dist = float(np.linalg.norm(ray))
-            bearing = math.atan2(ray[1], ray[0]) - heading
-            bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
-            incidence = math.acos(max(-1.0, min(1.0, float(-ray @ normal) / dist)))
-            if (dist <= MAX_RANGE and abs(bearing) <= SWEEP and incidence <= MAX_INCIDENCE
-                    and not crosses(eye, point, blockers)):
-                names.append(lm.name)
-                break
-    return names
+        parts += [(box_edges(lm.center, lm.size, lm.angle), i)
+                  for i, lm in enumerate(world.landmarks) if lm.kind == "box"]
+        self.segments = np.concatenate([seg for seg, _ in parts])
+        self.segment_owner = np.concatenate([np.full(len(seg), i) for seg, i in parts])
+
+    def visible(self, x: float, y: float, heading: float) -> list[str]:
+        """Names of landmarks a Nao at (x, y) sees somewhere in its head sweep."""
+        eye = np.array([x, y])
+        ray = self.points - eye
+        dist = np.linalg.norm(ray, axis=1)
+        bearing = (np.arctan2(ray[:, 1], ray[:, 0]) - heading + math.pi) % (2 * math.pi) - math.pi
+        cos_incidence = np.clip(np.einsum("ij,ij->i", -ray, self.normals) / dist, -1.0, 1.0)
+        usable = ((dist <= MAX_RANGE) & (np.abs(bearing) <= SWEEP)
+                  & (np.arccos(cos_incidence) <= MAX_INCIDENCE))
+        rows = np.flatnonzero(usable)
+        blocked = crossing(eye, self.points[rows], self.segments)
+        blocked &= self.segment_owner[None, :] != self.owner[rows, None]
+        seen = set(self.owner[rows[~blocked.any(axis=1)]].tolist())
+        return [name for i, name in enumerate(self.names) if i in seen]
 
 
 def field_area(path, cell: float = 0.02) -> float:
@@ -142,6 +152,7 @@ def test_locations_in_free_space_with_landmarks_in_view(name):
     world = load(name)
     walls = wall_segments(world)
     boxes = solid_boxes(world)
+    sightlines = Sightlines(world)
     for path in world.paths.values():
         for loc in locations(world, path.name):
             x, y = loc.pose.x, loc.pose.y
@@ -153,7 +164,7 @@ def test_locations_in_free_space_with_landmarks_in_view(name):
             assert np.linalg.norm(a + t[:, None] * (b - a) - [x, y], axis=1).min() >= 0.2, where
             for center, size, angle in boxes:
                 assert box_distance(np.array([x, y]), center, size, angle) >= 0.2, where
-            seen = visible_landmarks(world, x, y, loc.pose.theta)
+            seen = sightlines.visible(x, y, loc.pose.theta)
             assert len(seen) >= 3, f"{where} sees only {seen}"
 
 
@@ -209,7 +220,8 @@ def test_lounge_person_crosses_the_route_and_white_shelf_is_plain():
         v = person.velocity / np.linalg.norm(person.velocity)
         assert 0.2 <= float(np.linalg.norm(person.velocity)) <= 0.3
         reach = float(np.hypot(*world.size))
-        assert crosses(person.center - reach * v, person.center + reach * v, route_segments)
+        assert crossing(person.center - reach * v, (person.center + reach * v)[None],
+                        route_segments).any()
     shelves = [o for o in world.obstacles if o.kind == "box" and o.shade >= 230]
     assert shelves
 
