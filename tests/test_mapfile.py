@@ -198,6 +198,28 @@ def rewrite(path: Path, edit_header=None, **arrays: np.ndarray) -> None:
     path.write_bytes(buffer.getvalue())
 
 
+def as_version_4(path: Path) -> None:
+    """Rewrite a map as version 4 wrote it: its detections listed in the header's locations."""
+    with np.load(path, allow_pickle=False) as npz:
+        content = {k: npz[k] for k in npz.files}
+    header = json.loads(content["header"].tobytes())
+    offsets, ints, values = (content.pop(n) for n in ("detection_offsets", "detection_ints",
+                                                     "detection_values"))
+    cameras = header.pop("cameras")
+    for i, entry in enumerate(header["locations"]):
+        entry["detections"] = [
+            {"model": int(ints[r, 0]), "matches": int(ints[r, 1]), "views": int(ints[r, 2]),
+             "camera": cameras[ints[r, 3]], "centroid": values[r, 0:2].tolist(),
+             "body_x": float(values[r, 2]), "body_y": float(values[r, 3]),
+             "cov_x": float(values[r, 4]), "cov_y": float(values[r, 5]),
+             "cov_xy": float(values[r, 6]), "box": values[r, 7:11].tolist(),
+             "time": float(values[r, 11])} for r in range(offsets[i], offsets[i + 1])]
+    header["version"] = 4
+    content["header"] = np.frombuffer(json.dumps(header).encode(), np.uint8)
+    with open(path, "wb") as f:
+        np.savez(f, **content)
+
+
 @pytest.fixture
 def saved(tmp_path: Path) -> Path:
     save_map(make_map(), tmp_path / "m.vtm")
@@ -217,6 +239,7 @@ def test_a_version_2_map_loads_without_views(saved: Path) -> None:
         for entry in h["locations"]:
             entry.pop("views")
 
+    as_version_4(saved)
     rewrite(saved, as_version_2)
     loaded = load_map(saved)
     assert [loc.views for loc in loaded.locations] == [()] * 3
@@ -230,6 +253,7 @@ def test_a_version_1_map_was_taught_facing_the_pose_heading(saved: Path) -> None
             entry.pop("view")
             entry.pop("views")
 
+    as_version_4(saved)
     rewrite(saved, as_version_1)
     loaded = load_map(saved)
     assert [loc.view for loc in loaded.locations] == [None] * 3
@@ -264,7 +288,57 @@ def test_inconsistent_view_arrays(saved: Path) -> None:
     expect_error(saved, ":view_keypoints:", "missing")
 
 
+def test_a_version_4_map_lists_its_detections_in_the_header_and_loads_the_same(
+        saved: Path, tmp_path: Path) -> None:
+    version_5 = load_map(saved)
+    as_version_4(saved)
+    version_4 = load_map(saved)
+    assert version_4.locations == version_5.locations  # every Detection field, bit for bit
+    assert [list(loc.detections) for loc in version_4.locations] == [[1, 2], [0, 1, 3], [0, 2, 3]]
+
+
+def test_bad_detection_arrays(saved: Path) -> None:
+    good = dict(np.load(saved, allow_pickle=False))
+    ints, values = good["detection_ints"], good["detection_values"]
+    # Location 1 stores models 0, 1 and 3: rows 2, 3 and 4 of the arrays.
+
+    def changed(array: np.ndarray, row: int, column: int, value: float) -> np.ndarray:
+        copy = array.copy()
+        copy[row, column] = value
+        return copy
+
+    def expect(fragments: tuple[str, ...], **arrays: np.ndarray) -> None:
+        rewrite(saved, **{**good, **arrays})
+        expect_error(saved, *fragments)
+
+    expect((":locations[1].detections[0].model:", "a model id in 0..3, found 99", "row 2"),
+           detection_ints=changed(ints, 2, 0, 99))
+    expect((":locations[1].detections[1].model:", "model 0 comes twice", "row 3"),
+           detection_ints=changed(ints, 3, 0, 0))
+    expect((":locations[1].detections[2].values:", "finite numbers", "nan"),
+           detection_values=changed(values, 4, 9, np.nan))
+    expect((":locations[2].detections[0].camera:", "the header's 2 cameras, found 2"),
+           detection_ints=changed(ints, 5, 3, 2))
+    expect((":locations[0].detections[1].matches:", "at least 0, found -1"),
+           detection_ints=changed(ints, 1, 1, -1))
+    expect((":detection_offsets:", "non-decreasing offsets from 0 to 8"),
+           detection_offsets=np.array([0, 3, 2, 8]))
+    expect((":detection_offsets:", "4 integers (one more than the locations)"),
+           detection_offsets=good["detection_offsets"][:-1])
+    expect((":detection_ints:", "(S, 4) integer array (model, matches, views, camera)"),
+           detection_ints=ints[:, :3])
+    expect((":detection_values:", "(8, 12) float64 array", "float32"),
+           detection_values=values.astype(np.float32))
+    with open(saved, "wb") as f:
+        np.savez(f, **{k: v for k, v in good.items() if k != "detection_values"})
+    expect_error(saved, ":detection_values:", "missing")
+    rewrite(saved, lambda h: h.update(cameras=["top", 3]),
+            **{k: v for k, v in good.items() if k != "header"})
+    expect_error(saved, ":cameras:", "a list of camera names")
+
+
 def test_bad_header_entries(saved: Path) -> None:
+    as_version_4(saved)  # the detections' fields as JSON, checked one by one
     pristine = saved.read_bytes()
 
     def broken(edit) -> Path:

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 
 import pytest
-from test_mapfile import make_map, rewrite
+from test_mapfile import as_version_4, make_map, rewrite
 
 from vtm_bt.errors import InputError
 from vtm_bt.geometry import Pose
@@ -82,6 +82,7 @@ def test_a_version_3_map_is_one_path_with_its_target_as_place(tmp_path: Path) ->
             entry.pop("path")
             entry.pop("room")
 
+    as_version_4(tmp_path / "m.vtm")
     rewrite(tmp_path / "m.vtm", as_version_3)
     loaded = load_map(tmp_path / "m.vtm")
     assert loaded.paths == ("kitchen",)
