@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -10,7 +12,7 @@ from vtm_bt.geometry import Pose
 from vtm_bt.vision.detector import build_models
 from vtm_bt.vision.features import make_backend
 from vtm_bt.vision.model import ObjectModel
-from vtm_bt.vision.model_bank import ModelBank
+from vtm_bt.vision.model_bank import ModelBank, _joined
 from vtm_bt.world.synthetic_views import poster, random_quad, view
 
 TARGET = 3
@@ -120,3 +122,26 @@ def test_models_must_fit_the_bank_kind(setup):
         ModelBank(models, not backend.binary)
     with pytest.raises(VtmError, match="distinct"):
         ModelBank([models[0], models[0]], backend.binary)
+
+
+def test_models_sliced_from_one_array_are_indexed_without_a_copy_and_match_the_same(setup):
+    """A loaded map's models are slices of one descriptor array: the bank hands FLANN that
+    memory (FLANN copies it anyway) instead of a concatenated copy of its own, and finds the
+    same matches as from models that own their descriptors."""
+    backend, models, points, descriptors = setup
+    whole = np.concatenate([m.descriptors for m in models])
+    starts = np.cumsum([0] + [len(m.descriptors) for m in models])
+    sliced = [dataclasses.replace(m, descriptors=whole[a:b])
+              for m, a, b in zip(models, starts[:-1], starts[1:], strict=True)]
+    parts = [m.descriptors for m in sliced if len(m.descriptors)]
+    joined = _joined(parts)
+    assert np.shares_memory(joined, whole)
+    np.testing.assert_array_equal(joined, whole[starts[0]:starts[-1]])
+    reordered = parts[1:] + parts[:1]
+    copied = _joined(reordered)
+    assert not np.shares_memory(copied, whole)
+    np.testing.assert_array_equal(copied, np.concatenate(reordered))
+    found = ModelBank(sliced, backend.binary).match(descriptors, points)
+    expected = ModelBank(models, backend.binary).match(descriptors, points)
+    assert [(m.model, m.inliers) for m in found] == [(m.model, m.inliers) for m in expected]
+    assert [m.model for m in found] == [TARGET]

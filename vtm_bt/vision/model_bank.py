@@ -118,9 +118,9 @@ class ModelBank:
             [np.arange(len(m.descriptors)) for m in usable] or [np.zeros(0, int)])
         self._points = np.concatenate(
             [m.keypoints.astype(np.float32) for m in usable] or [np.zeros((0, 2), np.float32)])
-        self._parts = [np.ascontiguousarray(m.descriptors, self._dtype) for m in usable]
-        self._data = np.concatenate(self._parts) if usable else None
-        self.index = self._build() if usable else None
+        parts = [np.ascontiguousarray(m.descriptors, self._dtype) for m in usable]
+        self._offsets = np.cumsum([0] + [len(p) for p in parts])
+        self.index = self._build(parts) if usable else None
 
     def __len__(self) -> int:
         """Number of object models in the bank."""
@@ -136,17 +136,19 @@ class ModelBank:
             raise VtmError(f"object models do not hold {expected} descriptors")
         return widths.pop() if widths else 0
 
-    def _build(self) -> object:
+    def _build(self, parts: list[np.ndarray]) -> object:
+        """The index over the descriptors of ``parts`` (one array per model). FLANN and the
+        matcher keep copies of their own, so the bank keeps none."""
         self.builds += 1
         cv2.setRNGSeed(RNG_SEED)  # FLANN's randomised trees and LSH tables: reproducible
-        if not self.binary:
-            return cv2.flann_Index(self._data, {"algorithm": _FLANN_KDTREE, "trees": 4})
-        if self.binary_index == "lsh":
-            return cv2.flann_Index(self._data, {"algorithm": _FLANN_LSH, **LSH_PARAMS})
-        # One train matrix per model keeps each under BFMatcher's 2^18-row limit.
-        matcher = cv2.BFMatcher(cv2.NORM_HAMMING)
-        matcher.add(self._parts)
-        return matcher
+        if self.binary and self.binary_index == "bf":
+            # One train matrix per model keeps each under BFMatcher's 2^18-row limit.
+            matcher = cv2.BFMatcher(cv2.NORM_HAMMING)
+            matcher.add(parts)
+            return matcher
+        params = ({"algorithm": _FLANN_LSH, **LSH_PARAMS} if self.binary
+                  else {"algorithm": _FLANN_KDTREE, "trees": 4})
+        return cv2.flann_Index(_joined(parts), params)
 
     def _search(self, descriptors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Q, k) global row indices (-1: none) and distances (L2 or Hamming; inf: none)."""
@@ -154,7 +156,7 @@ class ModelBank:
         if isinstance(self.index, cv2.BFMatcher):
             rows = np.full((len(descriptors), k), -1, np.int64)
             dists = np.full((len(descriptors), k), np.inf)
-            offsets = np.cumsum([0] + [len(p) for p in self._parts])
+            offsets = self._offsets
             for q, neighbours in enumerate(self.index.knnMatch(descriptors, k=k)):
                 for j, m in enumerate(neighbours):
                     rows[q, j] = offsets[m.imgIdx] + m.trainIdx
@@ -257,6 +259,23 @@ class ModelBank:
             query, train = query[inlier], train[inlier]
         size = len(self._models[model].descriptors)
         return ModelMatch(model, query, train, len(query) / size, len(query))
+
+
+def _joined(parts: list[np.ndarray]) -> np.ndarray:
+    """The rows of ``parts`` (non-empty, C-contiguous, one dtype and width) as one array: a
+    view when they follow one another in the memory of one array (the models of a loaded map
+    are slices of one), else a copy."""
+    base = parts[0].base
+    address = [p.__array_interface__["data"][0] for p in parts]
+    if not (isinstance(base, np.ndarray) and base.flags.c_contiguous
+            and all(p.base is base for p in parts)
+            and all(a + p.nbytes == b for a, p, b in zip(address[:-1], parts, address[1:],
+                                                         strict=False))):
+        return np.concatenate(parts)
+    start = address[0] - base.__array_interface__["data"][0]
+    stop = start + sum(p.nbytes for p in parts)
+    return base.reshape(-1).view(np.uint8)[start:stop].view(parts[0].dtype).reshape(
+        -1, *parts[0].shape[1:])
 
 
 def _plausible(homography: np.ndarray, image_size: tuple[int, int]) -> bool:
