@@ -5,9 +5,10 @@
 Both maps come from the experiments' cache (taught first when missing: the building's every
 path, ``teach --all-paths``). In one process, as medians:
 
-- ``load_s``: reading and checking the map file (``load_map``), and ``index_s``: indexing it
-  (``IndexedMap.from_map``: the merged matcher index, the graph, the neighbourhoods), medians
-  of ``--repeats``;
+- ``load_s``: reading and checking the map file (``load_map``); ``ready_s``: indexing it
+  until ``IndexedMap.from_map`` returns (the graph, the neighbourhoods; the merged matcher
+  index goes on building in the background) and ``index_s`` until that index is built too;
+  medians of ``--repeats``;
 - ``detect_ms``: Detect of one frame as a run does it after an estimate at a location: the
   frame rendered at ``--locations`` seeded random locations of the map (the robot at the
   location facing its view heading, every view of the embodiment's look-around), matched
@@ -62,7 +63,8 @@ def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
     world = load_world(ROOT / "worlds" / f"{world_name}.yaml")
     load = median_s(lambda: load_map(map_file), repeats)
     taught = load_map(map_file)
-    index = median_s(lambda: IndexedMap.from_map(taught), repeats)
+    ready = median_s(lambda: IndexedMap.from_map(taught), repeats)
+    index = median_s(lambda: IndexedMap.from_map(taught).bank.index, repeats)
     indexed = IndexedMap.from_map(taught)
     emb = embodiment(emb_name)
     driver = SimDriver(world, emb.robot, seed=seed)
@@ -70,10 +72,10 @@ def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
     chosen = rng.choice(len(indexed.taught.locations), size=locations, replace=False)
     pruned, full = [], []
     detector = Detector(indexed.backend, indexed.bank)
-    for index in sorted(int(i) for i in chosen):
-        loc = indexed.taught.locations[index]
+    for at in sorted(int(i) for i in chosen):
+        loc = indexed.taught.locations[at]
         go_to(driver, loc.view_pose)
-        estimate = Estimate(index, 0.0, loc.is_target, len(loc.detections), 0, "ok")
+        estimate = Estimate(at, 0.0, loc.is_target, len(loc.detections), 0, "ok")
         subset = indexed.search.objects(indexed.search.candidates(estimate))
         bank = indexed.bank_for(subset)
         for frame in look_around(driver, emb.views):
@@ -85,7 +87,7 @@ def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
     driver.close()
     return {"map": str(map_file), "models": len(indexed.taught.models),
             "locations": len(indexed.taught.locations), "load_s": round(load, 3),
-            "index_s": round(index, 3),
+            "ready_s": round(ready, 3), "index_s": round(index, 3),
             "frames": len(pruned), "detect_ms": round(1000 * statistics.median(pruned), 2),
             "detect_full_ms": round(1000 * statistics.median(full), 2)}
 

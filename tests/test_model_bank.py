@@ -145,3 +145,14 @@ def test_models_sliced_from_one_array_are_indexed_without_a_copy_and_match_the_s
     expected = ModelBank(models, backend.binary).match(descriptors, points)
     assert [(m.model, m.inliers) for m in found] == [(m.model, m.inliers) for m in expected]
     assert [m.model for m in found] == [TARGET]
+
+
+def test_an_index_built_in_the_background_finds_the_same_matches(setup):
+    backend, models, points, descriptors = setup
+    now = ModelBank(models, backend.binary)
+    later = ModelBank(models, backend.binary, background=True)
+    found = later.match(descriptors, points)  # waits for the build
+    assert later.builds == 1 and later.index is later.index
+    assert [(m.model, m.inliers, m.votes) for m in found] == [
+        (m.model, m.inliers, m.votes) for m in now.match(descriptors, points)]
+    np.testing.assert_array_equal(later._search(descriptors)[0], now._search(descriptors)[0])

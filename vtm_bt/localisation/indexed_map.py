@@ -74,10 +74,10 @@ class IndexedMap:
         if key in self._banks:
             self._banks.move_to_end(key)
             return self._banks[key]
+        while len(self._banks) >= KEPT_BANKS:  # before building: never one bank too many
+            self._banks.popitem(last=False)
         self._banks[key] = ModelBank([self.taught.models[m] for m in sorted(key)],
                                      binary=self.backend.binary)
-        while len(self._banks) > KEPT_BANKS:
-            self._banks.popitem(last=False)
         return self._banks[key]
 
     @cached_property
@@ -110,9 +110,11 @@ class IndexedMap:
 
     @classmethod
     def from_map(cls, taught: TaughtMap) -> IndexedMap:
-        """Index every object model of ``taught`` once."""
+        """Index every object model of ``taught`` once. The merged index builds in the
+        background (seconds at building scale, while a run loads its world and camera); the
+        first search over every model waits for it."""
         backend = backend_from_config(taught.features)
-        bank = ModelBank(taught.models, binary=backend.binary)
+        bank = ModelBank(taught.models, binary=backend.binary, background=True)
         if len(taught.paths) == 1:
             return cls(taught=taught, backend=backend, bank=bank,
                        search=SearchSpace(taught.locations))

@@ -28,6 +28,7 @@ unrelated models with ``min_matches`` chance matches are detected too.
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import cv2
@@ -68,6 +69,9 @@ class ModelMatch:
     inliers: int
 
 
+_BUILDER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="model-bank")
+"""Builds the indexes of banks made with ``background=True``, one at a time."""
+
 RNG_SEED = 12345
 """Seed of OpenCV's global RNG before index building and matching, for reproducible runs."""
 
@@ -84,6 +88,9 @@ class ModelBank:
         checks: FLANN search effort (leaves visited); more is slower and more exact.
         binary_index: "lsh" (FLANN LSH, key size 20) or "bf" (exact brute-force Hamming).
         ransac_px: RANSAC reprojection threshold, pixels.
+        background: build the index in a background thread (OpenCV releases the interpreter
+            while it builds) and return at once; the first search waits for it. The same
+            index: its RNG is seeded in that thread.
 
     Attributes:
         builds: how many times an index was built (once, at construction).
@@ -91,7 +98,7 @@ class ModelBank:
 
     def __init__(self, models: Sequence[ObjectModel], binary: bool, ratio: float = 0.8,
                  k: int = 8, checks: int = 32, binary_index: str = "lsh",
-                 ransac_px: float = 5.0) -> None:
+                 ransac_px: float = 5.0, background: bool = False) -> None:
         if not 0.0 < ratio <= 1.0:
             raise ValueError(f"ratio must be in (0, 1], got {ratio}")
         if k < 2:
@@ -120,11 +127,25 @@ class ModelBank:
             [m.keypoints.astype(np.float32) for m in usable] or [np.zeros((0, 2), np.float32)])
         parts = [np.ascontiguousarray(m.descriptors, self._dtype) for m in usable]
         self._offsets = np.cumsum([0] + [len(p) for p in parts])
-        self.index = self._build(parts) if usable else None
+        self._index: object = None
+        self._pending: Future | None = None
+        if usable and background:
+            self._pending = _BUILDER.submit(self._build, parts)
+        elif usable:
+            self._index = self._build(parts)
 
     def __len__(self) -> int:
         """Number of object models in the bank."""
         return len(self._models)
+
+    @property
+    def index(self) -> object:
+        """The nearest-neighbour index (None: no model has descriptors); waits for a
+        background build to finish, and raises what it raised."""
+        if self._pending is not None:
+            self._index = self._pending.result()
+            self._pending = None
+        return self._index
 
     def _check_descriptors(self, models: Sequence[ObjectModel]) -> int:
         widths = {m.descriptors.shape[1] for m in models}
