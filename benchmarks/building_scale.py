@@ -15,10 +15,12 @@ path, ``teach --all-paths``). In one process, as medians:
   against the models the pruned search keeps after an estimate there (the lounge: section
   5.3.2's L/4 nearest locations in the map's one index; the building: the neighbourhood's
   models in the neighbourhood's own index); median over frames of the median of
-  ``--repeats`` timings; and ``ratio`` building / lounge (target: at most 1.5);
+  ``--repeats`` timings, the two maps' frames timed in turn (so that other load on the
+  machine falls on both alike); and ``ratio`` building / lounge (target: at most 1.5);
 - ``detect_full_ms``: the same frames against every model (the first, global search);
-- ``run_rss_mb``: peak resident memory of a whole ``vtm-bt run trees/go_to.yaml --goal``
-  on the building in a fresh process (``os.wait4``; target: under 1 GB), and its wall time.
+- ``runs``: peak resident memory of whole ``vtm-bt run trees/go_to.yaml --goal`` runs on the
+  building, each in a fresh process (``os.wait4``), and their wall times; ``peak_rss_mb`` the
+  highest (target: under 1 GB).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -58,8 +61,25 @@ def median_s(run, repeats: int) -> float:
     return statistics.median(times)
 
 
-def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
-                 repeats: int, seed: int) -> dict:
+def interleaved(jobs: list[list[Callable[[], object]]], repeats: int) -> list[list[float]]:
+    """The median of ``repeats`` timings (seconds) of every job, the lists' jobs taken in turn
+    (a1 b1 a2 b2 ..., then again), so that other load on the machine falls on all alike."""
+    times: list[list[list[float]]] = [[[] for _ in batch] for batch in jobs]
+    for _ in range(repeats):
+        for i in range(max(map(len, jobs))):
+            for batch, spent in zip(jobs, times, strict=True):
+                if i < len(batch):
+                    start = time.perf_counter()
+                    batch[i]()
+                    spent[i].append(time.perf_counter() - start)
+    return [[statistics.median(t) for t in spent] for spent in times]
+
+
+def prepared(world_name: str, map_file: Path, emb_name: str, locations: int, repeats: int,
+             seed: int) -> tuple[dict, list[Callable[[], object]], list[Callable[[], object]]]:
+    """The map's load and index times, and one Detect job per frame: pruned (the models the
+    search keeps after an estimate at the frame's location, in the index a run uses) and
+    full (every model)."""
     world = load_world(ROOT / "worlds" / f"{world_name}.yaml")
     load = median_s(lambda: load_map(map_file), repeats)
     taught = load_map(map_file)
@@ -70,26 +90,22 @@ def detect_costs(world_name: str, map_file: Path, emb_name: str, locations: int,
     driver = SimDriver(world, emb.robot, seed=seed)
     rng = np.random.default_rng(seed)
     chosen = rng.choice(len(indexed.taught.locations), size=locations, replace=False)
+    full_detector = Detector(indexed.backend, indexed.bank)
     pruned, full = [], []
-    detector = Detector(indexed.backend, indexed.bank)
     for at in sorted(int(i) for i in chosen):
         loc = indexed.taught.locations[at]
         go_to(driver, loc.view_pose)
         estimate = Estimate(at, 0.0, loc.is_target, len(loc.detections), 0, "ok")
         subset = indexed.search.objects(indexed.search.candidates(estimate))
-        bank = indexed.bank_for(subset)
+        detector = Detector(indexed.backend, indexed.bank_for(subset))
         for frame in look_around(driver, emb.views):
-            detector.bank = bank
-            pruned.append(median_s(lambda f=frame, s=subset: detector.detect_and_describe(f, s),
-                                   repeats))
-            detector.bank = indexed.bank
-            full.append(median_s(lambda f=frame: detector.detect_and_describe(f), repeats))
+            pruned.append(lambda d=detector, f=frame, s=subset: d.detect_and_describe(f, s))
+            full.append(lambda f=frame: full_detector.detect_and_describe(f))
     driver.close()
-    return {"map": str(map_file), "models": len(indexed.taught.models),
-            "locations": len(indexed.taught.locations), "load_s": round(load, 3),
-            "ready_s": round(ready, 3), "index_s": round(index, 3),
-            "frames": len(pruned), "detect_ms": round(1000 * statistics.median(pruned), 2),
-            "detect_full_ms": round(1000 * statistics.median(full), 2)}
+    facts = {"map": str(map_file), "models": len(indexed.taught.models),
+             "locations": len(indexed.taught.locations), "load_s": round(load, 3),
+             "ready_s": round(ready, 3), "index_s": round(index, 3), "frames": len(pruned)}
+    return facts, pruned, full
 
 
 def run_rss(map_file: Path, emb_name: str, goal: str, start: str) -> dict:
@@ -118,20 +134,28 @@ def main(argv: list[str] | None = None) -> int:
                         help="random locations of each map whose frames are timed")
     parser.add_argument("--repeats", type=int, default=5, help="timings per frame and load")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--goal", default="kitchen", help="the building run's goal place")
-    parser.add_argument("--start", default="1.0,5.2,0", help="the building run's start pose")
+    parser.add_argument("--run", action="append", metavar="GOAL@X,Y,DEG",
+                        help="a whole building run whose peak memory is measured (repeatable; "
+                             "default: kitchen@1.0,5.2,0 and library@3.5,2.2,131)")
     parser.add_argument("--json", type=Path, help="write the results here")
     args = parser.parse_args(argv)
     lounge_map = cached_map("lounge", None, args.embodiment, "orb")
     building_map = cached_map("building", None, args.embodiment, "orb", all_paths=True)
-    lounge = detect_costs("lounge", lounge_map, args.embodiment, args.locations, args.repeats,
-                          args.seed)
-    building = detect_costs("building", building_map, args.embodiment, args.locations,
-                            args.repeats, args.seed)
+    lounge, lounge_pruned, lounge_full = prepared(
+        "lounge", lounge_map, args.embodiment, args.locations, args.repeats, args.seed)
+    building, building_pruned, building_full = prepared(
+        "building", building_map, args.embodiment, args.locations, args.repeats, args.seed)
+    timed = interleaved([lounge_pruned, building_pruned, lounge_full, building_full],
+                        args.repeats)
+    for facts, pruned, full in ((lounge, timed[0], timed[2]), (building, timed[1], timed[3])):
+        facts["detect_ms"] = round(1000 * statistics.median(pruned), 2)
+        facts["detect_full_ms"] = round(1000 * statistics.median(full), 2)
+    runs = [run_rss(building_map, args.embodiment, *spec.split("@"))
+            for spec in args.run or ["kitchen@1.0,5.2,0", "library@3.5,2.2,131"]]
     result = {"embodiment": args.embodiment, "lounge": lounge, "building": building,
               "ratio": round(building["detect_ms"] / lounge["detect_ms"], 2),
               "ratio_full": round(building["detect_full_ms"] / lounge["detect_full_ms"], 2),
-              "run": run_rss(building_map, args.embodiment, args.goal, args.start)}
+              "runs": runs, "peak_rss_mb": max(r["peak_rss_mb"] for r in runs)}
     print(json.dumps(result, indent=1))
     if args.json:
         args.json.write_text(json.dumps(result, indent=1) + "\n")
