@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -109,7 +110,9 @@ def prepared(world_name: str, map_file: Path, emb_name: str, locations: int, rep
 
 
 def run_rss(map_file: Path, emb_name: str, goal: str, start: str) -> dict:
-    """Peak RSS (MB) and wall time of one whole run in a fresh process."""
+    """Peak RSS (MB) and wall time of one whole run in a fresh process, and what this process
+    held when it started it (``parent_rss_mb``: the peak is only the run's when above it)."""
+    parent = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     with tempfile.TemporaryDirectory() as folder:
         command = [sys.executable, "-m", "vtm_bt.cli", "run", str(ROOT / "trees" / "go_to.yaml"),
                    "--world", str(ROOT / "worlds" / "building.yaml"), "--map", str(map_file),
@@ -124,7 +127,7 @@ def run_rss(map_file: Path, emb_name: str, goal: str, start: str) -> dict:
         report = json.loads((Path(folder) / "r.json").read_text())
     return {"goal": goal, "start": start, "result": out.strip().splitlines()[-1],
             "reached": report["reached"], "wall_s": round(wall, 1),
-            "peak_rss_mb": round(usage.ru_maxrss / 1024, 1)}
+            "peak_rss_mb": round(usage.ru_maxrss / 1024, 1), "parent_rss_mb": round(parent, 1)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -141,6 +144,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     lounge_map = cached_map("lounge", None, args.embodiment, "orb")
     building_map = cached_map("building", None, args.embodiment, "orb", all_paths=True)
+    # The runs first: a child's peak (ru_maxrss) starts at what this process holds when it
+    # forks, and after the maps and their indexes are loaded that is more than a run's.
+    runs = [run_rss(building_map, args.embodiment, *spec.split("@"))
+            for spec in args.run or ["kitchen@1.0,5.2,0", "library@3.5,2.2,131"]]
     lounge, lounge_pruned, lounge_full = prepared(
         "lounge", lounge_map, args.embodiment, args.locations, args.repeats, args.seed)
     building, building_pruned, building_full = prepared(
@@ -150,8 +157,6 @@ def main(argv: list[str] | None = None) -> int:
     for facts, pruned, full in ((lounge, timed[0], timed[2]), (building, timed[1], timed[3])):
         facts["detect_ms"] = round(1000 * statistics.median(pruned), 2)
         facts["detect_full_ms"] = round(1000 * statistics.median(full), 2)
-    runs = [run_rss(building_map, args.embodiment, *spec.split("@"))
-            for spec in args.run or ["kitchen@1.0,5.2,0", "library@3.5,2.2,131"]]
     result = {"embodiment": args.embodiment, "lounge": lounge, "building": building,
               "ratio": round(building["detect_ms"] / lounge["detect_ms"], 2),
               "ratio_full": round(building["detect_full_ms"] / lounge["detect_full_ms"], 2),
