@@ -175,31 +175,41 @@ class _Atlas:
         self.offset = np.zeros((len(images), top, top), dtype=np.int64)
         self.width = np.ones((len(images), top), dtype=np.int64)  # per u level
         self.height = np.ones((len(images), top), dtype=np.int64)  # per v level
-        chunks = [np.arange(256, dtype=np.uint8)]
         size = 256
+        for i, image in enumerate(images):  # where each level goes, from the sizes alone
+            heights = _halvings(image.shape[0], self.n_v[i])
+            self.height[i, :len(heights)] = heights
+            for lu, w in enumerate(_halvings(image.shape[1], self.n_u[i])):
+                self.width[i, lu] = w
+                for lv, h in enumerate(heights):
+                    self.offset[i, lu, lv] = size
+                    size += (h + 2) * w
+        lit = np.clip(np.rint(np.arange(256) * lighting), 0, 255).astype(np.uint8)
+        # One allocation, each level lit and written in place as it is made: building all
+        # levels first and copying them in held twice the atlas at the peak, and the many
+        # freed levels stayed in the process (the building's 173 MB atlas cost 390 MB).
+        self.data = np.empty(size, dtype=np.uint8)
+        self.data[:256] = lit
         for i, image in enumerate(images):
             column = image
             for lu in range(self.n_u[i]):
                 level = column
                 for lv in range(self.n_v[i]):
                     h, w = level.shape
-                    self.offset[i, lu, lv] = size
-                    self.width[i, lu], self.height[i, lv] = w, h
-                    padded = np.concatenate([level[:1], level, level[-1:]], axis=0)
-                    chunks.append(np.ascontiguousarray(padded.T).ravel())
-                    size += padded.size
+                    at = int(self.offset[i, lu, lv])
+                    block = self.data[at:at + (h + 2) * w].reshape(w, h + 2)  # column-major
+                    block[:, 1:-1] = lit[level.T]
+                    block[:, 0], block[:, -1] = lit[level[0]], lit[level[-1]]
                     level = _halve(level, axis=0)
                 column = _halve(column, axis=1)
-        lit = np.clip(np.rint(np.arange(256) * lighting), 0, 255).astype(np.uint8)
-        # each level copied in, lit, and let go: at most one atlas and one level in memory
-        # (a concatenation and a lookup table pass held three atlases: 350 MB at the building)
-        self.data = np.empty(size, dtype=np.uint8)
-        at = 0
-        chunks.reverse()
-        while chunks:
-            chunk = chunks.pop()
-            self.data[at:at + chunk.size] = lit[chunk]
-            at += chunk.size
+
+
+def _halvings(n: int, levels: int) -> list[int]:
+    """The side of each of ``levels`` mip levels from ``n`` pixels (as ``_halve`` makes them)."""
+    sides = [n]
+    while len(sides) < levels:
+        sides.append(max(1, (sides[-1] + 1) // 2))
+    return sides
 
 
 def _levels(n: int) -> int:
