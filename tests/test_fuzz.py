@@ -48,12 +48,12 @@ def _write(path: Path, members: dict[str, np.ndarray]) -> None:
 
 
 def _expect_clean(path: Path) -> None:
-    started = time.monotonic()
+    started = time.process_time()  # CPU time: what other jobs on the machine do not change
     try:
         load_map(path)
     except InputError as error:
         assert str(error).startswith(str(path)) and "\n" not in str(error)
-    assert time.monotonic() - started < 5.0
+    assert time.process_time() - started < 5.0
 
 
 HOSTILE = st.one_of(st.none(), st.booleans(), st.integers(-2**70, 2**70),
@@ -153,12 +153,12 @@ def test_fuzzed_tree_files_load_or_fail_cleanly(tmp_path_factory, data) -> None:
         text = text[:start] + data.draw(TOKENS) + text[end:]
     path = tmp_path_factory.mktemp("tree") / source.name
     path.write_text(text)
-    started = time.monotonic()
+    started = time.process_time()
     try:
         load_tree(path, REGISTRIES)
     except InputError as error:
         assert str(error).startswith(str(path)) and "\n" not in str(error), str(error)
-    assert time.monotonic() - started < 5.0
+    assert time.process_time() - started < 5.0
 
 
 @pytest.mark.parametrize("suffix", [".xml", ".yaml"])

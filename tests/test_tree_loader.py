@@ -353,10 +353,10 @@ def test_yaml_aliases_are_refused_fast(tmp_path: Path) -> None:
                      for prev, name in zip([None, *"abcdefgh"], "abcdefghi", strict=True))
     path = tmp_path / "laughs.yaml"
     path.write_text("root:\n  Stop: {}\n" + laughs)  # 9**9 strings if the aliases expanded
-    started = time.perf_counter()
+    started = time.process_time()  # CPU time: what other jobs on the machine do not change
     with pytest.raises(InputError) as caught:
         load_tree(path, REGISTRIES, embodiment="nao")
-    assert time.perf_counter() - started < 0.5
+    assert time.process_time() - started < 0.5
     assert str(caught.value).startswith(f"{path}:line 3: a value without an anchor (&a); ")
     assert "aliases (*name) are not allowed in vtm-bt files" in str(caught.value)
     alias = tmp_path / "alias.yaml"

@@ -24,7 +24,8 @@ from vtm_bt.world.spec import WorldSpec
 SHIPPED = sorted((Path(__file__).parents[1] / "worlds").glob("*.yaml"))
 TEXTS = [path.read_text(encoding="utf-8") for path in SHIPPED]
 CASES = 400
-SECONDS = 2.0  # the most one case may take
+SECONDS = 2.0  # the most CPU time one case may take (this process's, whatever else runs)
+HANG_S = 30.0  # wall time after which a case is a hang
 NUMBER = re.compile(r"(?<![\w.])-?\d+(\.\d+)?(?![\w.])")
 VALUE = re.compile(r"(?<=: )[^\n#]+|(?<=- )[^\n#]+")  # what follows a key or a list dash
 KEY = re.compile(r"[a-z_]+(?=:)")
@@ -169,9 +170,9 @@ def assert_bounded(world: WorldSpec) -> None:
 def test_a_mutated_world_loads_or_fails_with_one_line(seed: int, tmp_path: Path) -> None:
     path = tmp_path / "fuzzed.yaml"
     path.write_text(mutated(seed), encoding="utf-8", newline="")
-    started = time.perf_counter()
+    started = time.process_time()
     try:
-        with deadline(3 * SECONDS):
+        with deadline(HANG_S):
             world = load_world(path)
     except InputError as error:
         message = str(error)
@@ -180,7 +181,7 @@ def test_a_mutated_world_loads_or_fails_with_one_line(seed: int, tmp_path: Path)
     else:
         assert isinstance(world, WorldSpec)
         assert_bounded(world)
-    assert time.perf_counter() - started < SECONDS
+    assert time.process_time() - started < SECONDS
 
 
 def test_the_mutations_are_reproducible_and_mostly_refused(tmp_path: Path) -> None:

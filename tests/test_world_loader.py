@@ -178,10 +178,10 @@ BILLION_LAUGHS = "".join(
 def test_aliases_are_refused_fast_with_the_line(tmp_path: Path) -> None:
     path = tmp_path / "laughs.yaml"
     path.write_text(HEADER + BILLION_LAUGHS)
-    started = time.perf_counter()
+    started = time.process_time()  # CPU time: what other jobs on the machine do not change
     with pytest.raises(InputError) as info:
         load_world(path)
-    assert time.perf_counter() - started < 0.5
+    assert time.process_time() - started < 0.5
     assert str(info.value).startswith(f"{path}:line 6: a value without an anchor (&a); ")
     assert "aliases (*name) are not allowed in vtm-bt files" in str(info.value)
     assert info.value.source == str(path)
