@@ -101,6 +101,34 @@ def test_round_trip(tmp_path: Path, dtype: type, width: int) -> None:
     assert os.listdir(tmp_path) == ["m.vtm"]
 
 
+def test_views_are_memory_mapped_and_outlive_a_new_save(tmp_path: Path) -> None:
+    """The taught views are mapped from the file, not read (only the baselines use them); a
+    save renames a new file over the old one, so a map loaded before keeps its views."""
+    path = tmp_path / "m.vtm"
+    taught = make_map(dtype=np.uint8, width=32)
+    save_map(taught, path)
+    loaded = load_map(path)
+    view = loaded.locations[2].views[1]
+    assert isinstance(view.descriptors, np.memmap) and isinstance(view.keypoints, np.memmap)
+    assert not view.descriptors.flags.writeable
+    assert not isinstance(loaded.models[0].descriptors, np.memmap)  # the models are read
+    save_map(make_map(dtype=np.uint8, width=32, seed=1), path)
+    assert_same(taught, loaded)
+
+
+def test_a_compressed_map_is_read_not_mapped(tmp_path: Path) -> None:
+    path = tmp_path / "m.vtm"
+    taught = make_map(dtype=np.uint8, width=32)
+    save_map(taught, path)
+    with np.load(path, allow_pickle=False) as npz:
+        content = {k: npz[k] for k in npz.files}
+    with open(path, "wb") as f:
+        np.savez_compressed(f, **content)
+    loaded = load_map(path)
+    assert not isinstance(loaded.locations[2].views[1].descriptors, np.memmap)
+    assert_same(taught, loaded)
+
+
 def test_round_trip_of_an_empty_map(tmp_path: Path) -> None:
     taught = make_map(models=0, locations=0)
     save_map(taught, tmp_path / "e.vtm")

@@ -73,6 +73,9 @@ DETECTION_VALUES = ("centroid_x", "centroid_y", "body_x", "body_y", "cov_x", "co
                     "box_x0", "box_y0", "box_x1", "box_y1", "time")
 """Columns of ``detection_values``: px, px, degrees, degrees, px^2 x 3, px x 4, seconds."""
 _ENTRIES = ("header", *_ARRAYS, *_VIEW_ARRAYS, *_DETECTION_ARRAYS)
+_MAPPED = ("view_keypoints", "view_descriptors")
+"""Members memory-mapped, not read, at load: the taught views, which only the baselines read
+(59 MB of the Nao's 185 MB building map)."""
 _DESCRIPTOR_DTYPES = (np.dtype(np.float32), np.dtype(np.uint8))
 #: A member may inflate at most this much: numpy.savez stores its arrays (1:1), so only a
 #: crafted archive (a zip bomb) comes near it. Members below _SMALL bytes are not checked.
@@ -292,9 +295,10 @@ def _read_archive(source: str, path: Path) -> dict[str, np.ndarray]:
         raise InputError(source, None, "a vtm-bt map file (an .npz zip archive); "
                                        "this file is something else")
     try:
-        _check_members(source, path)
+        stored = _check_members(source, path)
         with np.load(path, allow_pickle=False) as npz:
-            return {name: npz[name] for name in _ENTRIES if name in npz.files}
+            return {name: (_mapped(path, *stored[name]) if name in stored else npz[name])
+                    for name in _ENTRIES if name in npz.files}
     except (zipfile.BadZipFile, ValueError, OSError, EOFError) as e:
         raise InputError(source, None, f"a complete vtm-bt map file; it is truncated or "
                                        f"damaged ({e})") from None
@@ -303,9 +307,20 @@ def _read_archive(source: str, path: Path) -> dict[str, np.ndarray]:
                          ) from None
 
 
-def _check_members(source: str, path: Path) -> None:
+_Layout = tuple[int, tuple[int, ...], bool, np.dtype]
+"""Where a stored member's array data starts in the file (bytes), its shape, whether it is
+in Fortran order, its dtype."""
+
+
+def _check_members(source: str, path: Path) -> dict[str, _Layout]:
     """Refuse, before any data is read, members that inflate more than MAX_INFLATION times
-    or whose array header (shape and dtype) does not account for exactly their size."""
+    or whose array header (shape and dtype) does not account for exactly their size.
+
+    Returns:
+        The layout of the ``_MAPPED`` members stored uncompressed and not empty (numpy.savez
+        stores every member so), to be memory-mapped rather than read.
+    """
+    stored = {}
     with zipfile.ZipFile(path) as archive:
         members = {info.filename.removesuffix(".npy"): info for info in archive.infolist()}
         if "header" not in members:
@@ -323,11 +338,37 @@ def _check_members(source: str, path: Path) -> None:
                 major, _ = np.lib.format.read_magic(member)
                 read = (np.lib.format.read_array_header_1_0 if major == 1
                         else np.lib.format.read_array_header_2_0)
-                shape, _, dtype = read(member)
+                shape, fortran, dtype = read(member)
                 size = member.tell() + math.prod(shape) * dtype.itemsize
             if size != info.file_size:
                 raise InputError(source, name, f"an array of {info.file_size} bytes as its "
                                  f"zip entry declares; its header says {dtype} {shape}")
+            if (name in _MAPPED and info.compress_type == zipfile.ZIP_STORED
+                    and math.prod(shape) and not dtype.hasobject):
+                data = _member_data(path, info) + size - math.prod(shape) * dtype.itemsize
+                stored[name] = (data, shape, fortran, dtype)
+    return stored
+
+
+def _member_data(path: Path, info: zipfile.ZipInfo) -> int:
+    """Where the bytes of a zip member begin in the file: after its local file header (30
+    bytes, then the file name and the extra field, whose lengths it gives)."""
+    with open(path, "rb") as f:
+        f.seek(info.header_offset)
+        local = f.read(30)
+    if len(local) < 30 or local[:4] != _ZIP_MAGIC:
+        raise zipfile.BadZipFile(f"no local file header for {info.filename!r}")
+    names, extra = np.frombuffer(local[26:30], "<u2")
+    return info.header_offset + 30 + int(names) + int(extra)
+
+
+def _mapped(path: Path, data: int, shape: tuple[int, ...], fortran: bool,
+            dtype: np.dtype) -> np.ndarray:
+    """A stored member's array as a read-only memory map of the map file: its pages are read
+    only when used. Saving replaces a map file by renaming a new one over it, so the mapped
+    file stays as it was."""
+    return np.memmap(path, dtype, "r", offset=data, shape=shape,
+                     order="F" if fortran else "C")
 
 
 def _decode_header(source: str, raw: np.ndarray) -> dict[str, Any]:

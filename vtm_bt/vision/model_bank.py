@@ -119,14 +119,12 @@ class ModelBank:
         self._dtype = np.uint8 if binary else np.float32
         usable = [m for m in models if len(m.descriptors)]
         self._width = self._check_descriptors(usable)
-        self._labels = np.concatenate(
-            [np.full(len(m.descriptors), m.id, np.int64) for m in usable] or [np.zeros(0, int)])
-        self._rows = np.concatenate(
-            [np.arange(len(m.descriptors)) for m in usable] or [np.zeros(0, int)])
-        self._points = np.concatenate(
-            [m.keypoints.astype(np.float32) for m in usable] or [np.zeros((0, 2), np.float32)])
         parts = [np.ascontiguousarray(m.descriptors, self._dtype) for m in usable]
+        # Row r of the index is row r - offsets[p] of model usable[p], p = _positions(r): no
+        # per-row label or keypoint arrays (24 bytes a descriptor, 20 MB on a building).
+        self._usable = usable
         self._offsets = np.cumsum([0] + [len(p) for p in parts])
+        self._ids = np.array([m.id for m in usable], np.int64)
         self._index: object = None
         self._pending: Future | None = None
         if usable and background:
@@ -173,7 +171,7 @@ class ModelBank:
 
     def _search(self, descriptors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(Q, k) global row indices (-1: none) and distances (L2 or Hamming; inf: none)."""
-        k = min(self.k, len(self._labels))
+        k = min(self.k, int(self._offsets[-1]))
         if isinstance(self.index, cv2.BFMatcher):
             rows = np.full((len(descriptors), k), -1, np.int64)
             dists = np.full((len(descriptors), k), np.inf)
@@ -186,18 +184,22 @@ class ModelBank:
         rows, dists = self.index.knnSearch(descriptors, k, params={"checks": self.checks})
         rows = rows.astype(np.int64).reshape(len(descriptors), k)
         dists = dists.astype(np.float64).reshape(len(descriptors), k)
-        invalid = (rows < 0) | (rows >= len(self._labels))
+        invalid = (rows < 0) | (rows >= self._offsets[-1])
         rows[invalid] = -1
         dists[invalid] = np.inf
         if not self.binary:
             dists = np.sqrt(dists)  # flann_Index returns squared L2 distances
         return rows, dists
 
+    def _positions(self, rows: np.ndarray) -> np.ndarray:
+        """The bank position (index into the usable models) of each global row (>= 0)."""
+        return np.searchsorted(self._offsets, rows, side="right") - 1
+
     def _ratio_matches(self, descriptors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Query and global row index of every (query, model) nearest neighbour that passes
         the per-model ratio test."""
         rows, dists = self._search(descriptors)
-        labels = np.where(rows >= 0, self._labels[np.maximum(rows, 0)], -1)
+        labels = np.where(rows >= 0, self._ids[self._positions(np.maximum(rows, 0))], -1)
         k = rows.shape[1]
         same = labels[:, :, None] == labels[:, None, :]
         before = np.tri(k, k, -1, dtype=bool)  # before[j, i]: i comes before j
@@ -241,10 +243,12 @@ class ModelBank:
                            f"do not fit the models ({self._width} x {np.dtype(self._dtype)}); "
                            "use the feature backend the map was taught with")
         queries, rows = self._ratio_matches(np.ascontiguousarray(descriptors))
-        labels = self._labels[rows]
+        positions = self._positions(rows)
+        labels = self._ids[positions]
         if subset is not None:
             keep = np.isin(labels, np.fromiter(subset, np.int64))
-            queries, rows, labels = queries[keep], rows[keep], labels[keep]
+            queries, rows, positions, labels = (queries[keep], rows[keep], positions[keep],
+                                                labels[keep])
         order = np.argsort(labels, kind="stable")
         models, starts, counts = np.unique(labels[order], return_index=True, return_counts=True)
         found = []
@@ -252,8 +256,10 @@ class ModelBank:
             if count < min_matches:
                 continue
             picked = order[start:start + count]
+            at = int(positions[picked[0]])
+            train = self._usable[at].keypoints[rows[picked] - self._offsets[at]]
             result = self._verified(int(model), keypoints[queries[picked]],
-                                    self._points[rows[picked]], min_matches, verify)
+                                    train.astype(np.float32), min_matches, verify)
             if result is not None:
                 found.append(result)
         found.sort(key=lambda m: (-m.votes, m.model))
