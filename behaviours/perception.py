@@ -10,7 +10,7 @@ from py_trees.common import Access, Status
 
 from behaviours.base import Leaf, resource
 from vtm_bt import keys
-from vtm_bt.drivers.base import Driver
+from vtm_bt.drivers.base import Clocked, Driver
 from vtm_bt.drivers.ownership import Actuators, Motion
 from vtm_bt.localisation.indexed_map import IndexedMap
 from vtm_bt.localisation.memory import DetectionMemory
@@ -97,7 +97,11 @@ class Detect(Leaf):
     """Match the look-around's frames against the object models, one frame per tick.
 
     Only the models of /localisation/objects are matched when EstimateLocation pruned them,
-    in the neighbourhood's own index on a map of several paths.
+    in the neighbourhood's own index on a map of several paths. Building a neighbourhood's
+    index takes 0.1-1 s on a building: on a robot (a driver in real time) it builds in the
+    background and Detect stays RUNNING until it is ready, so that the tree goes on ticking
+    (ObstacleAvoid, the stop conditions) meanwhile; a simulated clock stands still while it
+    builds, so a simulated run waits for it within the tick (the same run on any machine).
 
     Writes the remembered detections (best view per model; detections not seen for
     ``forget_after`` seconds drop out) and the features of every frame (what the baselines'
@@ -127,6 +131,7 @@ class Detect(Leaf):
         self.map: IndexedMap = resource(kwargs, "indexed_map", self)
         self.detector = Detector(self.map.backend, self.map.bank, min_matches=self.min_matches,
                                  verify=self.verify)
+        self._real_time = not isinstance(self.driver, Clocked)
         self.memory.clear()
 
     def initialise(self) -> None:
@@ -134,11 +139,15 @@ class Detect(Leaf):
         self._frames: list[Frame] = list(self.read(keys.FRAMES, []))
         self._look_started = min((f.time for f in self._frames), default=self.driver.now())
         self._subset = self.read(keys.OBJECTS)
-        self.detector.bank = self.map.bank_for(self._subset)  # a neighbourhood's own index
+        self.detector.bank = self.map.bank_for(  # a neighbourhood's own index
+            self._subset, background=self._real_time)
         self._found: list[Detection] = []
         self._features: list[ViewFeatures] = []
 
     def update(self) -> Status:
+        if self._frames and self._real_time and not self.detector.bank.ready:
+            self.feedback_message = "waiting for the matcher index"
+            return Status.RUNNING
         if self._frames:
             found, features = self.detector.detect_and_describe(self._frames.pop(0),
                                                                 self._subset)

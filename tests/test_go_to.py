@@ -191,6 +191,10 @@ def test_each_neighbourhood_is_matched_in_an_index_of_its_own(two_ways) -> None:
     assert len(indexed._banks) == KEPT_BANKS == 2  # the first was dropped ...
     again = indexed.bank_for(neighbourhoods[0])
     assert again is not first and len(again) == len(first)  # ... and is built again
+    indexed._banks.clear()
+    behind = indexed.bank_for(neighbourhoods[1], background=True)  # as Detect on a robot
+    assert indexed.bank_for(neighbourhoods[1]) is behind  # kept while it builds
+    assert behind.index is not None and behind.ready and behind.builds == 1
 
 
 def test_debug_goes_to_the_place_too(two_ways) -> None:

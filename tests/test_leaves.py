@@ -10,6 +10,8 @@ failing assert prints the tree with its statuses. Tick counts follow from the ro
 from __future__ import annotations
 
 import math
+import threading
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 
@@ -18,6 +20,7 @@ import pytest
 from py_trees.blackboard import Blackboard
 from py_trees.common import Status
 
+from behaviours.perception import Detect
 from vtm_bt import keys
 from vtm_bt.embodiment.profiles import embodiment
 from vtm_bt.errors import DriverError, VtmError
@@ -28,6 +31,8 @@ from vtm_bt.mapping.field import training_locations
 from vtm_bt.mapping.model import Location
 from vtm_bt.robots import NAO
 from vtm_bt.teaching import look_around
+from vtm_bt.testing import TreeHarness
+from vtm_bt.vision import model_bank
 from vtm_bt.vision.model import Frame
 from vtm_bt.world.spec import Circle, FieldSpec
 
@@ -177,6 +182,70 @@ def test_detect_matches_one_frame_per_tick_at_a_training_location(harness, small
     stored = set(location.detections)
     # Same pose, same views, no noise: what is seen is what was stored there.
     assert len(set(models) & stored) >= 0.9 * len(stored)
+
+
+class RealTimeClock:
+    """A driver in real time (no ``advance``): all Detect asks of one is the time (s)."""
+
+    def __init__(self, now: float) -> None:
+        self.time = now
+
+    def now(self) -> float:
+        return self.time
+
+
+@pytest.fixture
+def busy_builder() -> Iterator[threading.Event]:
+    """The model banks' builder thread held busy until the event is set: an index queued
+    behind it stays unbuilt (``ModelBank.ready`` False) until then."""
+    gate = threading.Event()
+    model_bank._BUILDER.submit(gate.wait)
+    yield gate
+    gate.set()
+
+
+def detect_at_centre(harness, small_map) -> TreeHarness:
+    """A Detect tree at small_map's centre location, two of its look-around's frames on the
+    blackboard, and the map's index queued behind the busy builder."""
+    h = harness(tree({"Detect": {}}), taught=small_map, start=small_map.locations[CENTRE].pose)
+    Blackboard.set(keys.FRAMES, look_around(h.driver.sim, embodiment("nao").views)[4:6])
+    h.indexed_map.bank = model_bank.ModelBank(small_map.models, binary=False, background=True)
+    assert not h.indexed_map.bank.ready
+    return h
+
+
+def test_detect_on_a_robot_stays_running_while_its_index_builds(harness, small_map,
+                                                               busy_builder) -> None:
+    h = detect_at_centre(harness, small_map)
+    detect = Detect()
+    detect.setup(driver=RealTimeClock(h.driver.now()), indexed_map=h.indexed_map)
+    # ticks 1-3: the index is not built: RUNNING, no frame matched, nothing written
+    for _ in range(3):
+        detect.tick_once()
+        assert detect.status == R and detect.feedback_message == "waiting for the matcher index"
+        assert h.blackboard(keys.DETECTIONS) is None
+    busy_builder.set()
+    h.indexed_map.bank.index  # noqa: B018 - wait for the build, as the robot's next ticks would
+    # tick 4: the first frame, RUNNING; tick 5: the second, SUCCESS with the detections
+    detect.tick_once()
+    assert detect.status == R and h.blackboard(keys.DETECTIONS) is None
+    detect.tick_once()
+    assert detect.status == S and len(h.blackboard(keys.DETECTIONS)) >= 7
+
+
+def test_detect_in_the_simulator_waits_for_its_index_within_the_tick(harness, small_map,
+                                                                    busy_builder) -> None:
+    """A simulated clock stands still while the index builds: the ticks do not depend on
+    how long that takes."""
+    h = detect_at_centre(harness, small_map)
+    h.node("Detect").setup(driver=h.driver, indexed_map=h.indexed_map)
+    threading.Timer(0.3, busy_builder.set).start()
+    # tick 1: waits for the index, then the first frame: RUNNING; tick 2: SUCCESS
+    h.tick()
+    expect(h, 1, Detect=R)
+    h.tick()
+    expect(h, 2, Detect=S)
+    assert len(h.blackboard(keys.DETECTIONS)) >= 7
 
 
 def test_detect_fails_on_blank_frames(harness, small_map) -> None:

@@ -58,11 +58,12 @@ class IndexedMap:
             self._graph = build_graph(self.taught)
         return self._graph
 
-    def bank_for(self, subset: Collection[int] | None) -> ModelBank:
+    def bank_for(self, subset: Collection[int] | None, background: bool = False) -> ModelBank:
         """The matcher index to search for ``subset`` of the models: a neighbourhood's own
         when ``subset`` is one or lies within one (the smallest), else the map's. The
         ``KEPT_BANKS`` neighbourhoods used last keep theirs; another one's is built again
-        (the same index: its RNG is seeded)."""
+        (the same index: its RNG is seeded), in a background thread with ``background``
+        (``ModelBank.ready`` says when it is built; a search waits for it)."""
         if not isinstance(self.search, RegionSearch) or subset is None:
             return self.bank
         key = frozenset(subset)
@@ -77,7 +78,7 @@ class IndexedMap:
         while len(self._banks) >= KEPT_BANKS:  # before building: never one bank too many
             self._banks.popitem(last=False)
         self._banks[key] = ModelBank([self.taught.models[m] for m in sorted(key)],
-                                     binary=self.backend.binary)
+                                     binary=self.backend.binary, background=background)
         return self._banks[key]
 
     @cached_property

@@ -137,6 +137,12 @@ class ModelBank:
         return len(self._models)
 
     @property
+    def ready(self) -> bool:
+        """Whether the index is built (or its background build has ended): a search then
+        does not wait."""
+        return self._pending is None or self._pending.done()
+
+    @property
     def index(self) -> object:
         """The nearest-neighbour index (None: no model has descriptors); waits for a
         background build to finish, and raises what it raised."""
