@@ -21,7 +21,7 @@ from vtm_bt.world.free_space import clearance
 WORLDS = Path(__file__).resolve().parent.parent / "worlds"
 ROOMS = ("kitchen", "copy_room", "meeting_room", "office", "lab", "library")
 PATHS = {"u_maze": {"u", "u6", "u11"}, "maze9": {"maze9"}, "elevator": {"elevator"},
-         "lounge": {"kitchen"},
+         "lounge": {"kitchen"}, "corner_office": {"corner"},
          "building": {"corridor_east", "corridor_west", *ROOMS, *(f"{r}_out" for r in ROOMS)}}
 FIRST = {"building": "corridor_east"}
 """The path whose route the world's start faces along (default: the first by name)."""
