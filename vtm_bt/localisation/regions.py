@@ -24,9 +24,12 @@ import networkx as nx
 from vtm_bt.localisation.pruning import LocationSearch
 from vtm_bt.mapping.model import Location
 
-CELL_M = 3.0
-"""Side of a cell, metres: a neighbourhood then spans about 9 m of corridor, one room and the
-rooms whose doors open onto it."""
+CELL_M = 1.0
+"""Side of a cell, metres: a neighbourhood (the cell and the cells graph edges join it to) then
+spans about 3 m of corridor, or a piece of a room and what its door opens onto. A corridor
+location stores what it sees down the corridor (100 models with the Nao on the shipped
+building), so the models of a neighbourhood, hence the size and search time of its index, grow
+with its locations: 3 m cells gave the Nao's neighbourhoods 300-1200 models, 1 m cells 200-700."""
 
 Cell = tuple[str, int, int]
 
