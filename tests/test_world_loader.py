@@ -201,9 +201,11 @@ def test_repeated_key_in_a_nested_mapping_names_both_lines() -> None:
 # --- the shipped worlds do not change --------------------------------------------------------
 
 #: sha256 of ``canonical(load_world(...))``, taken before the loader's placement checks and
-#: bounds were added: the navigation results are measured on exactly these worlds.
+#: bounds were added (corner_office: when it was added): the navigation results are measured
+#: on exactly these worlds.
 SHIPPED_DIGESTS = {
     "building.yaml": "dcddd37f9356c2411ad58b41abf27b59052408cdf80addbe549103538da603ba",
+    "corner_office.yaml": "cff07622394471b7754c59336251f479de09f83750f10fc64911f2f41c080482",
     "elevator.yaml": "9b608a15e336b0fe08fd4473f14de04b139faa19f4b99f8d5486f50e64431fc0",
     "lounge.yaml": "b33608762aa034d08831a7b2dd3619fee84bf24b8d5052eb1b69d7801e45a5e2",
     "maze9.yaml": "c3a8159ed2593a15e8dde445c5bc21ca590461c5c2027a5ef7095645b1f5b59f",
