@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import socket
 import time
+from collections.abc import Callable
 
 import pytest
 
@@ -75,6 +76,18 @@ class Client:
 
     def sip(self) -> codec.Sip:
         return codec.decode_sip(self.wait(codec.is_sip))
+
+    def sips_until(self, condition: Callable[[codec.Sip], bool], timeout: float
+                   ) -> list[codec.Sip]:
+        """SIPs (each followed by a PULSE) up to the first that meets ``condition``; fails the
+        test when none has within ``timeout`` seconds of wall time."""
+        out = []
+        deadline = time.monotonic() + timeout
+        while not out or not condition(out[-1]):
+            assert time.monotonic() < deadline, f"no such SIP within {timeout} s"
+            out.append(self.sip())
+            self.send(codec.PULSE)
+        return out
 
     def sips_for(self, seconds: float, resend: tuple[int, int] | None = None) -> list[codec.Sip]:
         """SIPs for ``seconds`` of wall time, sending ``resend`` (command, arg) after each one
@@ -191,8 +204,12 @@ def test_a_blocked_robot_stalls_and_its_odometry_stops(room):
     server = serve(room, speed=10.0)
     client = Client(server)
     client.send(codec.VEL, 300)
-    sips = client.sips_for(1.5)  # 15 s simulated: the east wall is 2.74 m ahead
-    assert any(s.stall for s in sips)
+    # The east wall is 2.74 m ahead: about 9 s simulated, under a second of wall time at 10x
+    # (more when the machine is busy): wait for the stall, then compare the last of ten more.
+    sips = client.sips_until(lambda sip: sip.stall, timeout=30.0)
+    for _ in range(10):
+        sips.append(client.sip())
+        client.send(codec.PULSE)
     blocked = [s.x for s in sips[-5:]]
     assert max(blocked) - min(blocked) <= 2  # mm: the wheels do not turn, odometry stays
     # it stopped with its 0.26 m radius against the east wall (x = 4 m, 1 cm half-thick):
