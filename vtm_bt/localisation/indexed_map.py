@@ -32,9 +32,9 @@ from vtm_bt.vision.model_bank import ModelBank
 
 KEPT_BANKS = 2
 """Neighbourhood indexes kept at once: the one in use and the last one (a robot at a cell's edge
-goes back and forth). Each holds FLANN's copy of its models' descriptors and its hash tables:
-100-155 MB for the Pioneer's neighbourhoods of 580-970 models on the shipped building (a
-Pioneer run there peaked at 2.0 GB keeping every one, 1.5 GB keeping 6)."""
+goes back and forth). Each holds FLANN's copy of its models' descriptors and its hash tables,
+about 0.16 MB a model (100-155 MB for 580-970 models; with the 3 m cells of before, a Pioneer
+run on the shipped building peaked at 2.0 GB keeping every one, 1.5 GB keeping 6)."""
 
 
 @dataclass
