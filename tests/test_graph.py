@@ -5,7 +5,8 @@ Paths (spacing 0.3 m): ``main`` along y = 0 from x = 0 to 1.8 facing east (main0
 ``side`` north from (0.9, 0) to (0.9, 0.9) facing north (side0..side3); ``back`` along y = 0
 from x = 1.8 to 0 facing west (back0..back6); ``wall`` a single location 0.3 m south of main3
 that sees none of its objects (a location behind a wall). Stored models: main i {i, i + 1};
-side0 {3, 4, 20} (shares 3 and 4 with main3), side j {20 + j, 21 + j}; back k {40 + k,
+side0 {3, 4, 20} (shares 3 and 4 with main3; 20 seen faintly, with 10 matches, the others
+with 30), side j {20 + j, 21 + j}; back k {40 + k,
 41 + k}, back0 also {6, 7} (shares with main6), back6 also {0, 1} (shares with main0).
 main i, back 6 - i and (for i = 3) side0 stand on the same spot: joined whatever they see.
 """
@@ -27,8 +28,8 @@ from vtm_bt.vision.detection import Detection
 from vtm_bt.vision.model import FeatureConfig
 
 
-def det(model: int) -> Detection:
-    return Detection(model=model, matches=10, centroid=(0.0, 0.0), body_x=0.0, body_y=0.0,
+def det(model: int, matches: int = 30) -> Detection:
+    return Detection(model=model, matches=matches, centroid=(0.0, 0.0), body_x=0.0, body_y=0.0,
                      cov_x=1.0, cov_y=1.0, cov_xy=0.0, box=(0.0, 0.0, 1.0, 1.0))
 
 
@@ -47,7 +48,8 @@ def build() -> tuple[TaughtMap, dict[str, int]]:
     locations, names = [], {}
     for index, (name, x, y, view, models, room) in enumerate(specs):
         names[name] = index
-        locations.append(Location(index, Pose(x, y, view), False, {m: det(m) for m in models},
+        stored = {m: det(m, 10 if (name, m) == ("side0", 20) else 30) for m in models}
+        locations.append(Location(index, Pose(x, y, view), False, stored,
                                   view=view, path=name.rstrip("0123456789"), room=room))
     places = {"top": Place("top", (0.9, 0.9), 0.1, (names["side3"],)),
               "end": Place("end", (1.8, 0.0), 0.1, (names["main6"],))}
@@ -185,7 +187,12 @@ def test_the_search_covers_the_neighbourhood_of_the_last_estimate() -> None:
                                                                      "back3", "back4",
                                                                      "back5", "back6"])
     assert search.objects(near) == search.models[search.cell_of[N["main0"]]]
-    assert search.stored(N["side0"]) == 3
+    # side0's faint view of model 20 (10 matches, fewer than the 20 asked for) is not
+    # searched for after an estimate, nor counted by the coverage guard
+    assert 20 not in search.objects(near) and 3 in search.objects(near)
+    assert search.stored(N["side0"]) == 2
+    every = RegionSearch(TAUGHT.locations, GRAPH, cell=1.0, strong=1)
+    assert 20 in every.objects(near) and every.stored(N["side0"]) == 3
     with pytest.raises(ValueError, match="location 99"):
         search.candidates(at(99))
 

@@ -10,6 +10,13 @@ the locations of the neighbourhood of L's cell, and the models matched next are 
 stored there: a bounded piece of the building, whatever its size. With no usable estimate, or
 when the coverage guard of ``pruning.PrunedChain`` breaks the chain, every location is compared.
 
+Only the objects a location stores *strongly* (with at least ``strong`` verified matches when
+it was taught) are searched for after an estimate: a location also stores faint views of far
+training images (down a corridor: a quarter of what a Nao location stores has fewer than 20
+matches), whose statistics are noisy and which cost a neighbourhood's index as much as strong
+ones. ``objects`` and ``stored`` (the coverage guard's denominator) count the strong ones; a
+full search still matches every model.
+
 ``RegionSearch`` is a ``pruning.LocationSearch`` like ``SearchSpace``, so ``PrunedChain`` drives
 either. Pure numpy and networkx: no I/O.
 """
@@ -17,7 +24,7 @@ either. Pure numpy and networkx: no I/O.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import networkx as nx
 
@@ -31,6 +38,12 @@ location stores what it sees down the corridor (100 models with the Nao on the s
 building), so the models of a neighbourhood, hence the size and search time of its index, grow
 with its locations: 3 m cells gave the Nao's neighbourhoods 300-1200 models, 1 m cells 200-700."""
 
+STRONG_MATCHES = 20
+"""Fewest matches (taught) for a stored object to be searched for after an estimate. On the
+shipped building it drops a neighbourhood's index from 446 to 331 models on average where the
+Nao stands (306 to 228 for the Pioneer); every location keeps at least 7 strong objects (the
+Pioneer's six locations storing fewer than 5 in all keep what they have)."""
+
 Cell = tuple[str, int, int]
 
 
@@ -41,13 +54,17 @@ class RegionSearch(LocationSearch):
         locations: the map's locations (their ``room``; None: one room for all).
         graph: the map's graph (``mapping.graph.build_graph``).
         cell: side of a cell, metres.
+        strong: fewest taught matches of an object searched for after an estimate (1: all).
     """
 
     def __init__(self, locations: Sequence[Location], graph: nx.DiGraph,
-                 cell: float = CELL_M) -> None:
+                 cell: float = CELL_M, strong: int = STRONG_MATCHES) -> None:
         if cell <= 0.0:
             raise ValueError("cell must be > 0 metres")
         super().__init__(locations)
+        self._strong: dict[int, frozenset[int]] = {
+            loc.index: frozenset(m for m, d in loc.detections.items() if d.matches >= strong)
+            for loc in locations}
         self.cell_of: dict[int, Cell] = {
             loc.index: (loc.room or "", math.floor(loc.pose.x / cell),
                         math.floor(loc.pose.y / cell)) for loc in locations}
@@ -62,8 +79,15 @@ class RegionSearch(LocationSearch):
             c: tuple(sorted(set().union(*(members[n] for n in near))))
             for c, near in touching.items()}
         self.models: dict[Cell, frozenset[int]] = {
-            c: frozenset(m for i in near for m in self._locations[i].detections)
-            for c, near in self.neighbourhoods.items()}
+            c: self.objects(near) for c, near in self.neighbourhoods.items()}
+
+    def objects(self, candidates: Collection[int]) -> frozenset[int]:
+        """Model ids stored strongly at the given locations: those searched for next."""
+        return frozenset().union(*(self._strong[i] for i in candidates))
+
+    def stored(self, index: int) -> int:
+        """How many objects location ``index`` stores strongly."""
+        return len(self._strong[index])
 
     def _around(self, index: int) -> list[int]:
         """The neighbourhood of the cell of location ``index``."""
