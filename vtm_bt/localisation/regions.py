@@ -12,7 +12,7 @@ when the coverage guard of ``pruning.PrunedChain`` breaks the chain, every locat
 
 Only the objects a location stores *strongly* (with at least ``strong`` verified matches when
 it was taught) are searched for after an estimate: a location also stores faint views of far
-training images (down a corridor: a quarter of what a Nao location stores has fewer than 20
+training images (down a corridor: a third of what a Nao location stores has fewer than 20
 matches), whose statistics are noisy and which cost a neighbourhood's index as much as strong
 ones. ``objects`` and ``stored`` (the coverage guard's denominator) count the strong ones; a
 full search still matches every model.
@@ -40,9 +40,9 @@ with its locations: 3 m cells gave the Nao's neighbourhoods 300-1200 models, 1 m
 
 STRONG_MATCHES = 20
 """Fewest matches (taught) for a stored object to be searched for after an estimate. On the
-shipped building it drops a neighbourhood's index from 446 to 331 models on average where the
-Nao stands (306 to 228 for the Pioneer); every location keeps at least 7 strong objects (the
-Pioneer's six locations storing fewer than 5 in all keep what they have)."""
+shipped building the neighbourhood a location lies in then holds 340 models on average instead
+of 457 with the Nao (122-524), 237 instead of 317 with the Pioneer; a Nao location keeps 67 of
+its 102 objects on average and at least 7."""
 
 Cell = tuple[str, int, int]
 
