@@ -119,6 +119,18 @@ def test_the_odometry_track_gates_the_candidates() -> None:
     chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
     assert chain.follow(at(None), Pose(0.0, 0.0, 0.0)) is None and chain.track.active
     assert chain.candidates(odometry=Pose(-1.0, 0.0, 0.0)) == [8]
+    # kidnapped: the gated candidates share nothing with what the robot sees, estimate after
+    # estimate; the third failure in a row resets the track and the search covers everything
+    assert chain.follow(at(None), Pose(-1.0, 0.0, 0.0)) is None and chain.track.active
+    assert chain.candidates(odometry=Pose(-1.0, 0.0, 0.0)) == [8]
+    assert chain.follow(at(None), Pose(-1.0, 0.0, 0.0)) is None and not chain.track.active
+    assert chain.candidates(odometry=Pose(-1.0, 0.0, 0.0)) == list(range(20))
+    # a chained estimate in between starts the count again
+    chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
+    for _ in range(2):
+        chain.follow(at(None), Pose(0.0, 0.0, 0.0))
+        chain.follow(Estimate(9, 0.1, False, 2, 20, "ok"), Pose(0.0, 0.0, 0.0), heading=0.0)
+    assert chain.track.active
 
 
 def test_the_track_predicts_with_odometry_and_corrects_by_gain() -> None:

@@ -117,7 +117,8 @@ class SearchSpace(LocationSearch):
 
 
 LOST_AFTER = 3
-"""Winners in a row breaking the coverage guard after which the odometry track is reset."""
+"""Estimates in a row that failed or whose winner broke the coverage guard after which the
+odometry track is reset."""
 
 
 class PrunedChain:
@@ -137,11 +138,13 @@ class PrunedChain:
     With a ``track`` (``tracking.OdometryTrack``) the candidates - pruned or, after a restart,
     every location - are further cut to those inside the track's gate: near where odometry
     puts the robot since the last estimates, taught facing about the way it faces (or, when no
-    location there was, facing any way: an evasion turned the robot). A restart, a failed
-    estimate and a single winner that breaks the coverage guard keep the track (odometry saw
-    the evasion; one such winner is often a robot an evasion left facing elsewhere); it is
-    reset (the robot is lost) after ``LOST_AFTER`` such winners in a row, and when its gate
-    holds no candidate (that search is then not gated).
+    location there was, facing any way: an evasion turned the robot). A restart, a single
+    failed estimate and a single winner that breaks the coverage guard keep the track
+    (odometry saw the evasion; one such estimate is often of a robot an evasion left facing
+    elsewhere); it is reset (the robot is lost) after ``LOST_AFTER`` such estimates in a row -
+    a kidnapped robot whose gated candidates share nothing with what it sees would otherwise
+    explore on the spot for ever - and when its gate holds no candidate (that search is then
+    not gated).
 
     Args:
         space: the search space of the path.
@@ -158,7 +161,7 @@ class PrunedChain:
         self.window = window
         self.track = track
         self._last: Estimate | None = None
-        self._uncovered = 0  # winners in a row that broke the coverage guard
+        self._uncovered = 0  # estimates in a row that failed or broke the coverage guard
 
     def candidates(self, restart: bool = False, odometry: Pose | None = None) -> list[int]:
         """Location indices to compare next; every location (inside the track's gate) after a
@@ -203,7 +206,7 @@ class PrunedChain:
         chained = (estimate.location is not None and estimate.shared
                    >= self.min_coverage * self.space.stored(estimate.location))
         self._last = estimate if chained else None
-        if self.track is not None and estimate.location is not None:
+        if self.track is not None:
             self._uncovered = 0 if chained else self._uncovered + 1
             if self._uncovered >= LOST_AFTER:
                 self.track.reset()
